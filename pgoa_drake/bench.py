@@ -4,9 +4,10 @@
 
 - ``episodes.csv``: one row per episode, every metric of DESIGN.md sec 4 plus ``kind``,
   ``planner``, ``seed`` and ``error`` (the message of an episode that raised; its outcome
-  is ``error`` and the bench goes on). Rows are sorted by (kind, planner, seed), so the
-  file is the same whatever the number of workers, apart from the timing columns
-  (:data:`TIMING_COLUMNS`).
+  is ``error`` and the bench goes on), and the worker's process id and resident memory
+  after the episode. Rows are sorted by (kind, planner, seed), so the file is the same
+  whatever the number of workers, apart from the columns of :data:`RUN_COLUMNS` (timing
+  and worker); :func:`compare_episodes` checks that.
 - ``summary.csv`` and ``summary.md``: per kind and planner (:func:`summarise`).
 
 Episodes run in a local ``multiprocessing`` spawn pool whose workers are recycled every
@@ -23,12 +24,15 @@ is the paper's layout, every seed >= 1 (seed 1 included) is a perturbed variant.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses as dc
 import math
 import os
+import signal
 import statistics
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Callable, Iterable
@@ -38,13 +42,22 @@ import numpy as np
 KINDS = {"simple": "paper_simple_convex.yaml", "dense": "paper_dense_convex.yaml",
          "vortex": "paper_vortex.yaml"}
 TASKS_PER_CHILD = 10
+EPISODE_WALL_LIMIT_S = 900.0
+"""Default wall-time limit of one episode: it becomes an ``error`` row, the bench goes on.
+Episodes take 1-30 s; the limit only catches a hang."""
 
 METRIC_COLUMNS = ("outcome", "path_length_m", "time_s", "min_clearance_m", "time_in_danger_frac",
                   "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99",
                   "replans", "wall_s", "oracle_length_m", "path_length_ratio", "oracle_error",
                   "scenario")
-COLUMNS = ("kind", "planner", "seed") + METRIC_COLUMNS + ("error",)
+WORKER_COLUMNS = ("worker_pid", "worker_episode", "worker_rss_mb", "worker_rss_growth_mb")
+"""The worker process, how many episodes it has run with this one, its resident memory
+after this episode, and that less its resident memory after its first episode."""
+COLUMNS = ("kind", "planner", "seed") + METRIC_COLUMNS + ("error",) + WORKER_COLUMNS
 TIMING_COLUMNS = ("wall_s", "planner_ms_p50", "planner_ms_p99")
+RUN_COLUMNS = TIMING_COLUMNS + WORKER_COLUMNS
+"""Columns that depend on the machine and the scheduling, not on the episode."""
+KEY_COLUMNS = ("kind", "planner", "seed")
 OUTCOMES = ("reached", "collision", "timeout", "stuck")
 """Outcomes with their own rate column; any other (e.g. out_of_bounds) counts as 'other'."""
 
@@ -108,8 +121,10 @@ def scenarios_dir(given: str | None = None) -> Path:
 
 
 def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory: Path,
-              duration: float | None = None) -> list[tuple]:
-    """One picklable tuple (kind, planner, seed, path, yaml_text, duration) per episode.
+              duration: float | None = None,
+              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S) -> list[tuple]:
+    """One picklable tuple (kind, planner, seed, path, yaml_text, duration, wall_limit_s)
+    per episode (wall_limit_s None: no limit).
 
     Each scenario file is read and validated here, once, so a bad file fails the whole
     bench with one message instead of every episode.
@@ -118,6 +133,8 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
 
     if duration is not None and not duration > 0:
         raise BenchError(f"--duration: must be > 0, got {duration}")
+    if wall_limit_s is not None and not wall_limit_s > 0:
+        raise BenchError(f"--episode-timeout: must be > 0, got {wall_limit_s}")
     texts = {}
     for kind in kinds:
         path = directory / KINDS[kind]
@@ -126,7 +143,7 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
         except OSError as e:
             raise BenchError(f"{path}: {e.strerror or e}") from None
         parse_scenario(texts[kind], str(path))  # ScenarioError names file and field
-    return [(k, p, s, str(directory / KINDS[k]), texts[k], duration)
+    return [(k, p, s, str(directory / KINDS[k]), texts[k], duration, wall_limit_s)
             for k in kinds for p in planners for s in seeds]
 
 
@@ -185,12 +202,41 @@ def vortex_variant(scenario, seed: int, *, max_tries: int = 50):
 
 
 # -- one episode (runs in a worker) ----------------------------------------------------------
-def run_job(job: tuple) -> dict:
-    """Run one (kind, planner, seed, path, text, duration) job; never raises.
+class EpisodeWallTimeout(BaseException):  # not Exception: no fallback may swallow it
+    pass
 
-    An episode that raises gives a row with outcome 'error' and the message in 'error'.
+
+@contextlib.contextmanager
+def _wall_limit(seconds: float | None):
+    """Raise EpisodeWallTimeout in this thread after `seconds` of wall time (SIGALRM: POSIX,
+    main thread only, so the local pool's workers; elsewhere, e.g. in a Dask worker's thread,
+    no limit). The alarm repeats every 50 ms after the limit: one raised inside a solver
+    callback can be swallowed by the solver, the next one outside it is not."""
+    usable = (seconds is not None and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread())
+    if not usable:
+        yield
+        return
+
+    def expire(signum, frame):
+        raise EpisodeWallTimeout(f"episode over its wall-time limit of {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds, 0.05)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def run_job(job: tuple) -> dict:
+    """Run one (kind, planner, seed, path, text, duration, wall_limit_s) job; never raises.
+
+    An episode that raises, or runs over its wall-time limit, gives a row with outcome
+    'error' and the message in 'error'.
     """
-    kind, planner, seed, path, text, duration = job
+    kind, planner, seed, path, text, duration, wall_limit_s = job
     row = {c: None for c in COLUMNS}
     row.update(kind=kind, planner=planner, seed=seed)
     try:
@@ -201,12 +247,38 @@ def run_job(job: tuple) -> dict:
                                   duration=duration)
         if kind == "vortex":
             scenario = vortex_variant(scenario, seed)
-        metrics = run_episode(scenario).metrics
+        with _wall_limit(wall_limit_s):
+            metrics = run_episode(scenario).metrics
         row.update({k: metrics.get(k) for k in METRIC_COLUMNS})
         row.update(kind=kind, planner=planner, seed=seed)
-    except Exception as e:  # an episode that raises is a result too
+    except (Exception, EpisodeWallTimeout) as e:  # an episode that raises is a result too
         row.update(outcome="error", error=f"{type(e).__name__}: {e}".splitlines()[0])
+    row.update(_worker_memory())
     return row
+
+
+_WORKER = {"episodes": 0, "first_rss_mb": 0.0}
+
+
+def _worker_memory() -> dict:
+    rss = resident_mb()
+    _WORKER["episodes"] += 1
+    if _WORKER["episodes"] == 1:
+        _WORKER["first_rss_mb"] = rss
+    return dict(worker_pid=os.getpid(), worker_episode=_WORKER["episodes"],
+                worker_rss_mb=round(rss, 1), worker_rss_growth_mb=round(rss - _WORKER["first_rss_mb"], 1))
+
+
+def resident_mb() -> float:
+    """This process's resident set size now [MB] (Linux /proc; elsewhere its peak)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        import resource
+
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # kB on Linux, B on macOS
+        return peak / (2**20 if sys.platform == "darwin" else 2**10)
 
 
 # -- running --------------------------------------------------------------------------------
@@ -418,7 +490,7 @@ def read_episodes(path) -> list[dict]:
             for k, v in r.items():
                 if v == "":
                     row[k] = None
-                elif k == "seed":
+                elif k in ("seed", "worker_pid", "worker_episode"):
                     row[k] = int(v)
                 else:
                     try:
@@ -427,6 +499,37 @@ def read_episodes(path) -> list[dict]:
                         row[k] = v
             rows.append(row)
     return rows
+
+
+def compare_episodes(a: list[dict], b: list[dict], ignore=RUN_COLUMNS) -> list[str]:
+    """Differences between two episode tables on the episodes both hold, keyed by (kind,
+    planner, seed), ignoring the `ignore` columns; [] when they agree. An episode in only
+    one table is not a difference (a 1-20 bench compares with the first rows of a 1-100 one),
+    but no common episode at all is."""
+    index = {tuple(r[k] for k in KEY_COLUMNS): r for r in b}
+    common = [(tuple(r[k] for k in KEY_COLUMNS), r) for r in a if tuple(r[k] for k in KEY_COLUMNS) in index]
+    if not common:
+        return ["no episode in common"]
+    diffs = []
+    for key, ra in common:
+        rb = index[key]
+        for col in sorted((set(ra) | set(rb)) - set(ignore)):
+            va, vb = ra.get(col), rb.get(col)
+            if va != vb and not (isinstance(va, float) and isinstance(vb, float) and math.isnan(va) and math.isnan(vb)):
+                diffs.append(f"{'/'.join(map(str, key))} {col}: {va!r} != {vb!r}")
+    return diffs
+
+
+def memory_growth(rows: list[dict]) -> dict:
+    """Worker memory over a bench: the number of workers, the most episodes one ran, the
+    largest resident memory after a first episode [MB] and the largest growth since it [MB]."""
+    rows = [r for r in rows if r.get("worker_pid") is not None]
+    if not rows:
+        return dict(workers=0, max_episodes=0, first_rss_mb=float("nan"), max_growth_mb=float("nan"))
+    return dict(workers=len({r["worker_pid"] for r in rows}),
+                max_episodes=max(r["worker_episode"] for r in rows),
+                first_rss_mb=max(r["worker_rss_mb"] - r["worker_rss_growth_mb"] for r in rows),
+                max_growth_mb=max(r["worker_rss_growth_mb"] for r in rows))
 
 
 def _pm(s: dict, m: str, digits: int) -> str:
@@ -476,11 +579,13 @@ def write_outputs(out: Path, rows: list[dict]) -> list[dict]:
 
 def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               scheduler: str | None = None, duration: float | None = None,
-              scenarios: str | Path | None = None, progress: bool = True) -> list[dict]:
+              scenarios: str | Path | None = None, progress: bool = True,
+              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr."""
     progress = sys.stderr if progress else None
-    jobs = make_jobs(list(kinds), list(planners), list(seeds), scenarios_dir(scenarios), duration)
+    jobs = make_jobs(list(kinds), list(planners), list(seeds), scenarios_dir(scenarios), duration,
+                     wall_limit_s)
     Path(out).mkdir(parents=True, exist_ok=True)  # an unwritable --out fails before the runs
     rows = run_jobs(jobs, workers=workers, scheduler=scheduler, progress=progress)
     write_outputs(Path(out), rows)

@@ -25,6 +25,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
+    from pgoa_drake import bench  # numpy and the standard library only
+
     p = _Parser(prog="pgoa", description="PGOA AUV obstacle avoidance on Drake")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="simulate one episode of a scenario")
@@ -47,6 +49,9 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="bench_out", metavar="DIR", help="output directory")
     b.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
     b.add_argument("--duration", type=float, help="simulated time limit [s] of every episode")
+    b.add_argument("--episode-timeout", type=float, default=bench.EPISODE_WALL_LIMIT_S,
+                   metavar="SECONDS", help="wall-time limit of one episode; over it, the episode is "
+                   "an error row (default %(default)g; local pool only)")
     b.add_argument("--scenarios", metavar="DIR", help="directory of the paper_*.yaml scenarios")
     f = sub.add_parser("figures", help="paper-style figures: trajectories (Fig. 13-15), costs (Fig. 16)")
     f.add_argument("--out", required=True, metavar="DIR", help="output directory")
@@ -150,13 +155,18 @@ def _cmd_bench(args) -> int:
         start = time.perf_counter()
         rows = bench.run_bench(kinds, planners, seeds, args.out, workers=args.workers,
                                scheduler=args.scheduler, duration=args.duration,
-                               scenarios=directory)
+                               scenarios=directory, wall_limit_s=args.episode_timeout)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     errors = sum(r["outcome"] == "error" for r in rows)
     print(f"{len(rows)} episodes in {time.perf_counter() - start:.1f} s"
           + (f" ({errors} raised: see the error column)" if errors else ""))
+    mem = bench.memory_growth(rows)
+    if mem["workers"]:
+        print(f"  {mem['workers']} worker processes, up to {mem['max_episodes']} episodes each; resident "
+              f"memory after a first episode up to {mem['first_rss_mb']:.0f} MB, growth since up to "
+              f"{mem['max_growth_mb']:.0f} MB")
     for name in ("episodes.csv", "summary.csv", "summary.md"):
         print(f"  wrote {os.path.join(args.out, name)}")
     return 0

@@ -23,7 +23,7 @@ def read_rows(path):
 
 
 def without_timing(rows):
-    return [{k: v for k, v in r.items() if k not in bench.TIMING_COLUMNS} for r in rows]
+    return [{k: v for k, v in r.items() if k not in bench.RUN_COLUMNS} for r in rows]
 
 
 @pytest.fixture(scope="module")
@@ -67,6 +67,48 @@ def test_bench_is_reproducible_across_worker_counts(pool_runs):
     assert one != [] and any(r["wall_s"] for r in one)
 
 
+def test_worker_columns_record_each_worker_and_its_memory(pool_runs):
+    rows = bench.read_episodes(pool_runs[1] / "episodes.csv")
+    assert len({r["worker_pid"] for r in rows}) == 1          # one worker ran all four
+    assert sorted(r["worker_episode"] for r in rows) == [1, 2, 3, 4]
+    for r in rows:
+        assert 50.0 < r["worker_rss_mb"] < 4000.0, r
+    first, = (r for r in rows if r["worker_episode"] == 1)
+    assert first["worker_rss_growth_mb"] == 0.0
+    for r in rows:
+        assert r["worker_rss_growth_mb"] == pytest.approx(r["worker_rss_mb"] - first["worker_rss_mb"], abs=0.11)
+    mem = bench.memory_growth(rows)
+    assert (mem["workers"], mem["max_episodes"]) == (1, 4)
+    assert mem["first_rss_mb"] == pytest.approx(first["worker_rss_mb"])
+
+
+def test_workers_are_recycled(tmp_path, monkeypatch):
+    jobs = bench.make_jobs(["simple"], ["direct"], [1, 2, 3], SCENARIOS, duration=5.0)
+    monkeypatch.setattr(bench, "TASKS_PER_CHILD", 2)
+    rows = bench.run_jobs(jobs, workers=1, progress=None)
+    assert len({r["worker_pid"] for r in rows}) == 2           # 2 episodes, then a new process
+    assert sorted(r["worker_episode"] for r in rows) == [1, 1, 2]
+
+
+def test_compare_episodes_by_hand():
+    a = [dict(kind="simple", planner="p", seed=s, outcome="reached", path_length_m=100.0 + s,
+              wall_s=1.0, worker_pid=7, min_clearance_m=float("nan")) for s in (1, 2, 3)]
+    b = [dict(r, wall_s=9.0, worker_pid=8) for r in a[:2]]   # a subset, other timing and worker
+    assert bench.compare_episodes(a, b) == []
+    b[1]["path_length_m"] = 0.5
+    assert bench.compare_episodes(a, b) == ["simple/p/2 path_length_m: 102.0 != 0.5"]
+    assert bench.compare_episodes(a, [dict(a[0], seed=9)]) == ["no episode in common"]
+
+
+def test_memory_growth_by_hand():
+    rows = [dict(worker_pid=1, worker_episode=1, worker_rss_mb=300.0, worker_rss_growth_mb=0.0),
+            dict(worker_pid=1, worker_episode=2, worker_rss_mb=330.0, worker_rss_growth_mb=30.0),
+            dict(worker_pid=2, worker_episode=1, worker_rss_mb=310.0, worker_rss_growth_mb=0.0),
+            dict(worker_pid=None)]
+    assert bench.memory_growth(rows) == dict(workers=2, max_episodes=2, first_rss_mb=310.0,
+                                             max_growth_mb=30.0)
+
+
 def test_episode_that_raises_becomes_an_error_row():
     good, = bench.make_jobs(["simple"], ["direct"], [1], SCENARIOS, duration=20.0)
     bad = (good[0], "no_such_planner") + good[2:]
@@ -77,6 +119,17 @@ def test_episode_that_raises_becomes_an_error_row():
     assert "no_such_planner" in rows[1]["error"] and "\n" not in rows[1]["error"]
     summary = bench.summarise(rows)
     assert [s["error_rate"] for s in summary] == [0.0, 1.0]
+
+
+@pytest.mark.skipif(not hasattr(__import__("signal"), "setitimer"), reason="SIGALRM is POSIX")
+def test_episode_over_its_wall_limit_becomes_an_error_row():
+    job, = bench.make_jobs(["dense"], ["pgoa"], [1], SCENARIOS, wall_limit_s=0.3)
+    row = bench.run_job(job)                       # in this (main) thread: SIGALRM applies
+    assert row["outcome"] == "error"
+    assert row["error"] == "EpisodeWallTimeout: episode over its wall-time limit of 0.3 s"
+    assert row["worker_pid"] is not None
+    import signal
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)   # the timer is cleared
 
 
 def test_progress_line_format():
@@ -113,6 +166,7 @@ def test_scheduler_without_dask_is_one_line_error(monkeypatch, capsys, tmp_path)
     (["--seeds", "a"], "--seeds"),
     (["--workers", "0"], "--workers"),
     (["--duration", "-1"], "--duration"),
+    (["--episode-timeout", "0"], "--episode-timeout"),
     (["--scheduler", "localhost"], "--scheduler"),
     (["--scenarios", "/no/such/dir"], "scenarios directory not found"),
 ])
