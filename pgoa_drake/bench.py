@@ -46,7 +46,7 @@ EPISODE_WALL_LIMIT_S = 900.0
 """Default wall-time limit of one episode: it becomes an ``error`` row, the bench goes on.
 Episodes take 1-30 s; the limit only catches a hang."""
 
-METRIC_COLUMNS = ("outcome", "path_length_m", "time_s", "min_clearance_m", "time_in_danger_frac",
+METRIC_COLUMNS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                   "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99",
                   "replans", "wall_s", "oracle_length_m", "path_length_ratio", "oracle_error",
                   "scenario")
@@ -65,6 +65,7 @@ MEAN_METRICS = {
     # metric: which episodes it is averaged over
     "path_length_m": "reached",
     "path_length_ratio": "reached",
+    "grid_cost": "reached",
     "min_clearance_m": "all",
     "time_in_danger_frac": "all",
     "aol_rad_per_m": "all",
@@ -542,14 +543,15 @@ def _pm(s: dict, m: str, digits: int) -> str:
 def summary_markdown(summary: list[dict], title: str = "Benchmark summary") -> str:
     lines = [f"# {title}", "",
              "Rates are fractions of the n episodes. Means are ± the half-width of the 95% "
-             "Student t-interval; path length and path-length ratio (to the known-map oracle) "
-             "over the episodes that reached the target, clearance, time in danger (clearance "
+             "Student t-interval; path length, path-length ratio (to the known-map oracle) and "
+             "grid cost (1 m cells visited, the paper's Fig. 16 cost as we read it) over the "
+             "episodes that reached the target, clearance, time in danger (clearance "
              "< D_s) and AOL over every episode that ran. Planner ms: median over episodes of "
              "each episode's p50 and p99 (max p99 in brackets).", "",
              "| kind | planner | n | success | collision | timeout | stuck | other | error "
-             "| path m | path ratio | min clearance m | time in danger | AOL rad/m "
+             "| path m | path ratio | grid cost | min clearance m | time in danger | AOL rad/m "
              "| ms p50 | ms p99 (max) | wall s |",
-             "|" + "---|" * 17]
+             "|" + "---|" * 18]
     for s in summary:
         rates = " | ".join(f"{s[k]:.0%}" for k in ("success_rate", "collision_rate", "timeout_rate",
                                                     "stuck_rate", "other_rate", "error_rate"))
@@ -559,7 +561,7 @@ def summary_markdown(summary: list[dict], title: str = "Benchmark summary") -> s
         wall = "-" if math.isnan(s["wall_s_mean"]) else f"{s['wall_s_mean']:.1f}"
         lines.append(
             f"| {s['kind']} | {s['planner']} | {s['n']} | {rates} | {_pm(s, 'path_length_m', 0)} "
-            f"| {_pm(s, 'path_length_ratio', 3)} | {_pm(s, 'min_clearance_m', 1)} "
+            f"| {_pm(s, 'path_length_ratio', 3)} | {_pm(s, 'grid_cost', 0)} | {_pm(s, 'min_clearance_m', 1)} "
             f"| {_pm(s, 'time_in_danger_frac', 3)} | {_pm(s, 'aol_rad_per_m', 4)} "
             f"| {p50} | {p99} | {wall} |")
     return "\n".join(lines) + "\n"

@@ -14,7 +14,7 @@ import sys
 import time
 
 
-SUMMARY_KEYS = ("outcome", "path_length_m", "time_s", "min_clearance_m", "time_in_danger_frac",
+SUMMARY_KEYS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                 "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99", "wall_s",
                 "oracle_length_m", "path_length_ratio")
 

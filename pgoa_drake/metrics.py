@@ -24,6 +24,31 @@ def path_length(xy: np.ndarray) -> float:
     return float(np.hypot(*np.diff(xy, axis=0).T).sum())
 
 
+GRID_CELL_M = 1.0
+"""Side of the grid cells of :func:`grid_cost` [m]: the paper's 'unit length'."""
+
+
+def grid_cost(xy: np.ndarray, cell: float = GRID_CELL_M) -> int:
+    """The paper's trajectory cost (Sec 5, Fig. 16) as we read it: the number of distinct
+    cells of a square grid of side `cell` that the path passes through.
+
+    The paper divides the map into 'grids of equal size ... according to unit length to
+    evaluate the cost of AUV's trajectory' and says no more; we count each cell once, so a
+    path that doubles back over its own cells costs less than its length, and a diagonal
+    one more (up to sqrt 2 per metre). The path is resampled every cell/8, so a cell whose
+    corner it clips by less than that may be missed.
+    """
+    xy = np.asarray(xy, float)[:, :2]
+    if len(xy) == 0:
+        return 0
+    seg = np.diff(xy, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / (cell / 8)).astype(np.int64), 1)
+    owner = np.repeat(np.arange(len(seg)), n)
+    frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+    points = np.vstack([xy[owner] + frac[:, None] * seg[owner], xy[-1:]])
+    return int(len(np.unique(np.floor(points / cell).astype(np.int64), axis=0)))
+
+
 def heading_increments(psi: np.ndarray) -> np.ndarray:
     """Wrapped heading change between consecutive samples [rad]."""
     return wrap_angle(np.diff(psi)) if len(psi) > 1 else np.zeros(0)
@@ -89,6 +114,7 @@ def episode_metrics(t: np.ndarray, state: np.ndarray, clearance: np.ndarray,
     return {
         "outcome": outcome,
         "path_length_m": length,
+        "grid_cost": grid_cost(state[:, :2]),
         "time_s": float(t[-1] - t[0]) if len(t) else 0.0,
         "min_clearance_m": float(finite.min()) if len(finite) else float("inf"),
         "time_in_danger_frac": time_in_danger_frac(t, clearance, safety_distance),

@@ -38,3 +38,24 @@ def test_unknown_outcome_is_rejected():
     with pytest.raises(ValueError, match="unknown outcome"):
         metrics.episode_metrics(np.zeros(1), np.zeros((1, 4)), np.zeros(1), np.zeros(0),
                                 outcome="won", safety_distance=25.0, wall_s=0.0)
+
+
+def test_grid_cost_by_hand():
+    """1 m cells: a straight run through 11 cells; back over them costs nothing more; an L
+    turns into 2 more cells; a diagonal chord crosses (0,0), (1,0), (1,1), (2,1)."""
+    assert metrics.grid_cost(np.array([[0.5, 0.5], [10.5, 0.5]])) == 11
+    assert metrics.grid_cost(np.array([[0.5, 0.5], [10.5, 0.5], [0.5, 0.5]])) == 11
+    assert metrics.grid_cost(np.array([[0.5, 0.5], [3.5, 0.5], [3.5, 2.5]])) == 6
+    assert metrics.grid_cost(np.array([[0.2, 0.5], [2.2, 1.5]])) == 4
+    assert metrics.grid_cost(np.array([[-0.5, -0.5], [-0.5, -3.5]])) == 4   # negative cells floor down
+    assert metrics.grid_cost(np.array([[3.0, 4.0]])) == 1
+    assert metrics.grid_cost(np.zeros((0, 2))) == 0
+    assert metrics.grid_cost(np.array([[0.5, 0.5], [20.5, 0.5]]), cell=10.0) == 3
+
+
+def test_grid_cost_is_in_the_episode_metrics():
+    t = np.array([0.0, 1.0])
+    state = np.array([[0.5, 0.5, 0.0, 1.0], [10.5, 0.5, 0.0, 1.0]])
+    m = metrics.episode_metrics(t, state, np.array([50.0, 50.0]), np.zeros(0), outcome="reached",
+                                safety_distance=25.0, wall_s=0.1)
+    assert m["grid_cost"] == 11
