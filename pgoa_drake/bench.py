@@ -482,24 +482,24 @@ def write_csv(path: Path, rows: list[dict], columns) -> None:
             w.writerow([_cell(r.get(c)) for c in columns])
 
 
-def read_episodes(path) -> list[dict]:
-    """episodes.csv back as dicts (numbers as float, seed as int, empty cells None)."""
-    rows = []
+def read_table(path) -> list[dict]:
+    """A CSV written by :func:`write_csv` back as dicts: empty cells None, integers int,
+    other numbers float, the rest str. Reads episodes.csv and summary.csv alike."""
+    def value(v: str):
+        if v == "":
+            return None
+        for kind in (int, float):
+            try:
+                return kind(v)
+            except ValueError:
+                pass
+        return v
+
     with open(path, newline="") as f:
-        for r in csv.DictReader(f):
-            row = {}
-            for k, v in r.items():
-                if v == "":
-                    row[k] = None
-                elif k in ("seed", "worker_pid", "worker_episode"):
-                    row[k] = int(v)
-                else:
-                    try:
-                        row[k] = float(v)
-                    except ValueError:
-                        row[k] = v
-            rows.append(row)
-    return rows
+        return [{k: value(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+read_episodes = read_table
 
 
 def compare_episodes(a: list[dict], b: list[dict], ignore=RUN_COLUMNS) -> list[str]:

@@ -59,6 +59,7 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--kinds", default="simple,vortex,dense", help="comma list of simple, dense, vortex")
     f.add_argument("--planners", default="pgoa,apf,pso", help="comma list of planner names")
     f.add_argument("--duration", type=float, help="simulated time limit [s] of every episode")
+    f.add_argument("--bench", metavar="DIR", help="also draw Fig. 16 over a pgoa bench: DIR/summary.csv")
     f.add_argument("--scenarios", metavar="DIR", help="directory of the paper_*.yaml scenarios")
     return p
 
@@ -179,7 +180,8 @@ def _cmd_figures(args) -> int:
     try:
         kinds, planners, directory = _bench_inputs(args)
         written = figures.make_figures(args.out, kinds=kinds, planners=planners, seed=args.seed,
-                                       duration=args.duration, scenarios=directory)
+                                       duration=args.duration, scenarios=directory,
+                                       bench_dir=args.bench)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -45,11 +45,12 @@ def trajectory_figure(episodes: dict, kind: str, planners, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from pgoa_drake.plotting import plot_episode
+    from pgoa_drake.plotting import episode_extent, plot_episode
 
+    extent = episode_extent([episodes[kind, p] for p in planners])   # one zoom for every panel
     fig, axes = plt.subplots(1, len(planners), figsize=(6 * len(planners), 6.2), squeeze=False)
     for ax, planner in zip(axes[0], planners):
-        plot_episode(episodes[kind, planner], ax=ax, show_perception=False)
+        plot_episode(episodes[kind, planner], ax=ax, show_perception=False, extent=extent)
         ax.legend(loc="upper left", fontsize=6)
     fig.suptitle(f"{KIND_TITLES.get(kind, kind)}: {', '.join(p.upper() for p in planners)}")
     fig.tight_layout()
@@ -57,40 +58,100 @@ def trajectory_figure(episodes: dict, kind: str, planners, path: Path) -> None:
     plt.close(fig)
 
 
-def cost_figure(episodes: dict, kinds, planners, path: Path) -> None:
-    """Grouped bars: path length [m] of each planner in each environment (Fig. 16)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+COSTS = (("path_length_m", "path length [m]"), ("grid_cost", "grid cost [1 m cells visited]"))
+"""The two costs of Fig. 16: path length, and the paper's grid cost as we read it
+(:func:`pgoa_drake.metrics.grid_cost`)."""
+
+
+def _bars(ax, kinds, planners, value, *, ylabel: str) -> None:
+    """Grouped bars; value(kind, planner) -> (height, error or None, label, hatched)."""
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(2.2 + 2.2 * len(kinds), 4.5))
     width = 0.8 / len(planners)
     x = np.arange(len(kinds))
     for j, planner in enumerate(planners):
         for i, kind in enumerate(kinds):
+            height, err, text, hatched = value(kind, planner)
+            height = 0.0 if height != height else height   # NaN: nothing reached
+            bar = ax.bar(x[i] + (j - (len(planners) - 1) / 2) * width, height, width, yerr=err,
+                         capsize=2, color=f"C{j}", hatch="//" if hatched else None, edgecolor="k",
+                         label=planner.upper() if i == 0 else None)
+            ax.bar_label(bar, labels=[text], fontsize=6.5, padding=2)
+    ax.set_xticks(x, [KIND_TITLES.get(k, k).split(" (")[0] for k in kinds])
+    ax.set_ylabel(ylabel)
+    ax.margins(y=0.15)
+
+
+def cost_figure(episodes: dict, kinds, planners, path: Path) -> None:
+    """Fig. 16 for one seed: path length and grid cost of each planner in each environment;
+    hatched: the target was not reached (its outcome is printed over the bar)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(COSTS), figsize=(2 * (2.2 + 2.2 * len(kinds)), 4.5))
+    for ax, (key, ylabel) in zip(axes, COSTS):
+        def value(kind, planner, key=key):
             m = episodes[kind, planner].metrics
             ok = m["outcome"] == "reached"
-            bar = ax.bar(x[i] + (j - (len(planners) - 1) / 2) * width, m["path_length_m"], width,
-                         color=f"C{j}", hatch=None if ok else "//", edgecolor="k",
-                         label=planner.upper() if i == 0 else None)
-            ax.bar_label(bar, labels=[f"{m['path_length_m']:.0f}" + ("" if ok else f"\n{m['outcome']}")],
-                         fontsize=7)
-    ax.set_xticks(x, [KIND_TITLES.get(k, k).split(" (")[0] for k in kinds])
-    ax.set_ylabel("cost = path length [m]")
-    ax.set_title("Planner cost (path length, m) per environment; hatched: target not reached",
-                 fontsize=10)
-    ax.legend()
+            return m[key], None, f"{m[key]:.0f}" + ("" if ok else f"\n{m['outcome']}"), not ok
+        _bars(ax, kinds, planners, value, ylabel=ylabel)
+    axes[0].legend()
+    fig.suptitle("Planner cost per environment (one seed); hatched: target not reached", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def bench_cost_figure(summary: list[dict], path: Path) -> None:
+    """Fig. 16 over a bench (``summary.csv`` of ``pgoa bench``): the mean path length and
+    grid cost over the episodes that reached the target, with 95 % intervals, and each
+    planner's success rate over its bar; hatched below 50 % success."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    order = {k: i for i, k in enumerate(KIND_TITLES)}
+    kinds = sorted({s["kind"] for s in summary}, key=lambda k: order.get(k, len(order)))
+    planners = sorted({s["planner"] for s in summary}, key=lambda p: (p != "pgoa", p))
+    cell = {(s["kind"], s["planner"]): s for s in summary}
+    n = max(s["n"] for s in summary)
+    fig, axes = plt.subplots(1, len(COSTS), figsize=(2 * (2.2 + 2.2 * len(kinds)), 4.5))
+    for ax, (key, ylabel) in zip(axes, COSTS):
+        def value(kind, planner, key=key):
+            s = cell.get((kind, planner))
+            if s is None:
+                return float("nan"), None, "", False
+            mean, ci = (float("nan") if v is None else v for v in (s[f"{key}_mean"], s[f"{key}_ci95"]))
+            text = f"{s['success_rate']:.0%}"
+            return mean, None if ci != ci else ci, text, s["success_rate"] < 0.5
+        _bars(ax, kinds, planners, value, ylabel=f"mean {ylabel}, reached episodes")
+    axes[0].legend()
+    fig.suptitle(f"Planner cost per environment, {n} seeds each (mean and 95 % interval over the "
+                 "episodes that reached the target; success rate over each bar; hatched: < 50 %)",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
 def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", "apf", "pso"),
-                 seed: int = 1, duration: float | None = None, scenarios=None) -> list[Path]:
-    """Run the episodes and write the figures, costs.csv and README.md; returns the paths."""
-    from pgoa_drake.bench import scenarios_dir
+                 seed: int = 1, duration: float | None = None, scenarios=None,
+                 bench_dir=None) -> list[Path]:
+    """Run the episodes and write the figures, costs.csv and README.md; returns the paths.
+    With `bench_dir` (a ``pgoa bench --out`` directory) also ``fig_cost_bench.png`` from
+    its summary.csv."""
+    from pgoa_drake.bench import BenchError, read_table, scenarios_dir
 
+    summary = None
+    if bench_dir is not None:   # read before the episodes run: a bad directory fails at once
+        try:
+            summary = read_table(Path(bench_dir) / "summary.csv")
+        except OSError as e:
+            raise BenchError(f"--bench: {Path(bench_dir) / 'summary.csv'}: {e.strerror or e}") from None
+        if not summary or "grid_cost_mean" not in summary[0]:
+            raise BenchError(f"--bench: {Path(bench_dir) / 'summary.csv'}: no rows with grid_cost_mean "
+                             "(written by an older pgoa bench?)")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     kinds, planners = list(kinds), list(planners)
@@ -111,22 +172,36 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
     cost_figure(episodes, kinds, planners, p)
     written.append(p)
     readme += [f"![cost]({p.name})", "",
-               "*Fig. 16 style: the cost of each planner in each environment, where **cost is "
-               "the path length in metres** (start to the end of the episode). Hatched bars did "
-               "not reach the target (their outcome is printed above the bar).*", ""]
+               "*Fig. 16 style: the cost of each planner in each environment, two ways: the "
+               "**path length** in metres (start to the end of the episode), and the paper's "
+               "**grid cost** as we read it, the number of distinct 1 m grid cells the path "
+               "passes through (Sec 5 only says the map is divided into unit grids to evaluate "
+               "the trajectory's cost). Hatched bars did not reach the target (their outcome "
+               "is printed above the bar).*", ""]
+    if summary is not None:
+        p = out / "fig_cost_bench.png"
+        bench_cost_figure(summary, p)
+        written.append(p)
+        n = max(r["n"] for r in summary)
+        readme += [f"![cost over {n} seeds]({p.name})", "",
+                   f"*Fig. 16 over a bench of {n} seeds per environment (`{bench_dir}`): the mean "
+                   "path length and grid cost over the episodes that reached the target, with "
+                   "95 % intervals; each bar is labelled with the planner's success rate.*", ""]
     p = out / "costs.csv"
-    cols = ("kind", "planner", "seed", "outcome", "path_length_m", "time_s", "min_clearance_m")
+    cols = ("kind", "planner", "seed", "outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m")
     with open(p, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(cols)
         for (kind, planner), ep in episodes.items():
             m = ep.metrics
             w.writerow([kind, planner, m["seed"], m["outcome"], repr(m["path_length_m"]),
-                        repr(m["time_s"]), repr(m["min_clearance_m"])])
+                        m["grid_cost"], repr(m["time_s"]), repr(m["min_clearance_m"])])
     written.append(p)
-    readme += ["| kind | planner | outcome | cost = path length m | time s |", "|---|---|---|---|---|"]
+    readme += ["| kind | planner | outcome | path length m | grid cost | time s |",
+               "|---|---|---|---|---|---|"]
     readme += [f"| {k} | {pl} | {ep.metrics['outcome']} | {ep.metrics['path_length_m']:.0f} "
-               f"| {ep.metrics['time_s']:.0f} |" for (k, pl), ep in episodes.items()]
+               f"| {ep.metrics['grid_cost']} | {ep.metrics['time_s']:.0f} |"
+               for (k, pl), ep in episodes.items()]
     p = out / "README.md"
     p.write_text("\n".join(readme) + "\n")
     written.append(p)

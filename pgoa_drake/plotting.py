@@ -36,10 +36,26 @@ def perceived_boundaries(log: dict, scenario, every_s: float = 5.0):
     return hulls, boundaries
 
 
+def episode_extent(episodes, margin: float = 100.0) -> tuple[float, float, float, float]:
+    """A square (xmin, ymin, xmax, ymax) holding every episode's path, start and targets
+    with `margin`, clipped to the first episode's world bounds."""
+    pts = []
+    for ep in episodes:
+        pts.append(ep.log["state"][:, :2])
+        pts.append(np.array([ep.scenario.start.position] + [w.position for w in ep.scenario.mission], float))
+    pts = np.vstack(pts)
+    lo, hi = pts.min(axis=0) - margin, pts.max(axis=0) + margin
+    centre, half = (lo + hi) / 2, (hi - lo).max() / 2
+    bx0, by0, bx1, by1 = episodes[0].scenario.world.bounds
+    return (max(bx0, centre[0] - half), max(by0, centre[1] - half),
+            min(bx1, centre[0] + half), min(by1, centre[1] + half))
+
+
 def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
-                 show_perception: bool = True, label: str | None = None):
+                 show_perception: bool = True, label: str | None = None, extent=None):
     """Draw obstacles, the path, start, targets and sonar detections; save to `path` if given.
 
+    `extent` (xmin, ymin, xmax, ymax) zooms in; the default is the world's bounds.
     With `show_perception`, the detected convex hulls (red) and smoothed boundaries (blue)
     of Sec 3.4, Fig. 6 are drawn every 5 s. Returns the matplotlib Axes. Detected
     'detect' waypoints are drawn green, as in Fig. 14.
@@ -94,7 +110,7 @@ def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
         ax.add_patch(plt.Circle(wp.position, max(wp.radius, 10.0), color=colour, zorder=4))
     ax.plot([], [], marker="o", color="tab:red", linestyle="none", label="target (green: done)")
     ax.set_aspect("equal")
-    xmin, ymin, xmax, ymax = scenario.world.bounds
+    xmin, ymin, xmax, ymax = scenario.world.bounds if extent is None else extent
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_xlabel("x [m]")
