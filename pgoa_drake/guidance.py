@@ -46,19 +46,25 @@ def los_arc_heading(position, centre, radius: float, direction: float, lookahead
     return beta - direction * alpha
 
 
-def guidance_commands(state: np.ndarray, guidance: np.ndarray, auv: AuvConfig,
-                      los: LosConfig) -> tuple[float, float]:
-    """(heading_rate_cmd, speed_cmd) for `guidance` at `state` = [x, y, psi, u].
+def speed_command(guidance: np.ndarray, auv: AuvConfig) -> float:
+    """The commanded speed of `guidance` (never negative); cruise speed if it is not finite."""
+    if not np.all(np.isfinite(guidance)):
+        return auv.cruise_speed
+    return max(float(guidance[7]), 0.0)
+
+
+def heading_rate_command(state: np.ndarray, guidance: np.ndarray, auv: AuvConfig,
+                         los: LosConfig) -> float:
+    """The heading-rate command for `guidance` at `state` = [x, y, psi, u] (Eq 43-46).
 
     Heading control is proportional on the wrapped heading error, with the arc's
-    feed-forward turn rate direction * u / R in ARC mode. A non-finite guidance vector
-    holds the heading at cruise speed.
+    feed-forward turn rate direction * u / R in ARC mode, clipped to the turn-rate limit.
+    A non-finite guidance vector holds the heading.
     """
     x, y, psi, u = state
     if not np.all(np.isfinite(guidance)):
-        return 0.0, auv.cruise_speed
+        return 0.0
     mode = int(guidance[0])
-    speed = float(guidance[7])
     feed_forward = 0.0
     if mode == GuidanceMode.POINT:
         psi_d = los_point_heading((x, y), guidance[3:5], guidance[1:3], los.lookahead)
@@ -73,4 +79,10 @@ def guidance_commands(state: np.ndarray, guidance: np.ndarray, auv: AuvConfig,
         psi_d = psi
     rate = feed_forward + los.heading_gain * float(wrap_angle(psi_d - psi))
     r_max = auv.max_heading_rate(u)
-    return min(max(rate, -r_max), r_max), max(speed, 0.0)
+    return min(max(rate, -r_max), r_max)
+
+
+def guidance_commands(state: np.ndarray, guidance: np.ndarray, auv: AuvConfig,
+                      los: LosConfig) -> tuple[float, float]:
+    """(heading_rate_command, speed_command) for `guidance` at `state` = [x, y, psi, u]."""
+    return heading_rate_command(state, guidance, auv, los), speed_command(guidance, auv)

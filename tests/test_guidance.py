@@ -77,3 +77,17 @@ def test_los_guidance_system_through_context():
     rate = system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0]
     assert rate == pytest.approx(-3.5 / 25.0)               # -30 deg error saturates right turn
     assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 3.5
+
+
+def test_los_speed_needs_only_the_guidance_input():
+    """speed_cmd is read off the guidance vector: it evaluates with no state given, and
+    does not change when the state does."""
+    system = LosGuidance(AuvConfig(), LosConfig())
+    ctx = system.CreateDefaultContext()
+    system.GetInputPort("guidance").FixValue(ctx, guidance_vector.heading(0.5, 2.0))
+    assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 2.0
+    with pytest.raises(RuntimeError, match="state"):
+        system.GetOutputPort("heading_rate_cmd").Eval(ctx)   # the heading law needs the state
+    system.GetInputPort("state").FixValue(ctx, [0.0, 0.0, 0.0, 3.5])
+    assert system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0] > 0.0    # turn left to 0.5 rad
+    assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 2.0

@@ -17,11 +17,11 @@ class LosGuidance(LeafSystem):
         self.auv, self.los = auv, los
         self._state = self.DeclareVectorInputPort("state", 4)
         self._guidance = self.DeclareVectorInputPort("guidance", GUIDANCE_SIZE)
-        # Each output re-evaluates the (microsecond) guidance law: cheaper than a cache entry.
-        self.DeclareVectorOutputPort("heading_rate_cmd", 1, lambda c, o: o.SetAtIndex(0, self.commands(c)[0]))
-        self.DeclareVectorOutputPort("speed_cmd", 1, lambda c, o: o.SetAtIndex(0, self.commands(c)[1]))
-
-    def commands(self, context) -> tuple[float, float]:
-        """(heading_rate_cmd, speed_cmd) for this context's inputs."""
-        return guidance.guidance_commands(self._state.Eval(context), self._guidance.Eval(context),
-                                          self.auv, self.los)
+        self.DeclareVectorOutputPort(
+            "heading_rate_cmd", 1, lambda c, o: o.SetAtIndex(0, guidance.heading_rate_command(
+                self._state.Eval(c), self._guidance.Eval(c), self.auv, self.los)),
+            prerequisites_of_calc={self._state.ticket(), self._guidance.ticket()})
+        # The speed is read off the guidance vector alone: no heading law, no state.
+        self.DeclareVectorOutputPort(
+            "speed_cmd", 1, lambda c, o: o.SetAtIndex(0, guidance.speed_command(self._guidance.Eval(c), self.auv)),
+            prerequisites_of_calc={self._guidance.ticket()})
