@@ -262,12 +262,12 @@ _WORKER = {"episodes": 0, "first_rss_mb": 0.0}
 
 
 def _worker_memory() -> dict:
-    rss = resident_mb()
+    rss = round(resident_mb(), 1)
     _WORKER["episodes"] += 1
     if _WORKER["episodes"] == 1:
         _WORKER["first_rss_mb"] = rss
     return dict(worker_pid=os.getpid(), worker_episode=_WORKER["episodes"],
-                worker_rss_mb=round(rss, 1), worker_rss_growth_mb=round(rss - _WORKER["first_rss_mb"], 1))
+                worker_rss_mb=rss, worker_rss_growth_mb=round(rss - _WORKER["first_rss_mb"], 1))
 
 
 def resident_mb() -> float:

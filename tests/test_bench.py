@@ -76,7 +76,7 @@ def test_worker_columns_record_each_worker_and_its_memory(pool_runs):
     first, = (r for r in rows if r["worker_episode"] == 1)
     assert first["worker_rss_growth_mb"] == 0.0
     for r in rows:
-        assert r["worker_rss_growth_mb"] == pytest.approx(r["worker_rss_mb"] - first["worker_rss_mb"], abs=0.11)
+        assert r["worker_rss_growth_mb"] == pytest.approx(r["worker_rss_mb"] - first["worker_rss_mb"], abs=1e-9)
     mem = bench.memory_growth(rows)
     assert (mem["workers"], mem["max_episodes"]) == (1, 4)
     assert mem["first_rss_mb"] == pytest.approx(first["worker_rss_mb"])
