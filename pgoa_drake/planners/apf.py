@@ -46,12 +46,12 @@ from pgoa_drake import guidance_vector
 from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
-from pgoa_drake.planners.common import (PlannerContext, ProgressMonitor,
+from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
                                         cruise_or_avoid, remember)
 
 
 @dc.dataclass
-class ApfPlannerConfig:
+class ApfPlannerConfig(BaselinePlannerConfig):
     replan_period: float = 0.2
     """Seconds between replans."""
     k_att: float = 1.0
@@ -65,12 +65,9 @@ class ApfPlannerConfig:
     """rho_0 [m]: returns farther away do not push."""
     sector_deg: float = 5.0
     """Bearing sectors [deg]: only the nearest return of each pushes."""
-    caution_distance: float = 60.0
-    """Avoidance speed with a return within this distance, cruise speed otherwise [m]."""
     stuck_window_s: float = 150.0
-    """Give up ('stuck') after this long without progress toward the target [s]; 0: never."""
-    stuck_progress_m: float = 10.0
-    """What counts as progress: the distance to the target dropping by this much [m]."""
+    """Give up ('stuck') after this long without progress toward the target [s]; APF's
+    default gives up, as the others do not, because a potential-field minimum never clears."""
 
 
 @dc.dataclass(frozen=True)

@@ -20,6 +20,19 @@ from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.sonar import beam_offsets, beam_points
 
 
+@dc.dataclass
+class BaselinePlannerConfig:
+    """The options every baseline planner has, with one meaning for all (YAML fields of
+    each baseline's config, which derives from this)."""
+
+    caution_distance: float = 60.0
+    """Avoidance speed with a return within this distance, cruise speed otherwise [m]."""
+    stuck_window_s: float = 0.0
+    """Give up ('stuck') after this long without progress toward the target [s]; 0: never."""
+    stuck_progress_m: float = 10.0
+    """What counts as progress: the distance to the target dropping by this much [m]."""
+
+
 @dc.dataclass(frozen=True)
 class PlannerContext:
     """The parts of a scenario a planner uses (defaults when built without one)."""

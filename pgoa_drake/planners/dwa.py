@@ -51,13 +51,13 @@ from pgoa_drake import guidance_vector
 from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
-from pgoa_drake.planners.common import (PlannerContext, ProgressMonitor,
+from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
                                         point_clearance, remember)
 from pgoa_drake.vehicle import wrap_angle
 
 
 @dc.dataclass
-class DwaPlannerConfig:
+class DwaPlannerConfig(BaselinePlannerConfig):
     replan_period: float = 0.5
     """Seconds between replans."""
     n_rates: int = 31
@@ -76,12 +76,6 @@ class DwaPlannerConfig:
     """Arcs closer than this to a remembered return are not admissible [m] (default D_s)."""
     clearance_cap: float = 50.0
     """Clearance beyond this scores the same [m] (default 2 D_s)."""
-    caution_distance: float = 60.0
-    """Only the avoidance speed is sampled with a return within this distance [m]."""
-    stuck_window_s: float = 0.0
-    """Give up ('stuck') after this long without progress toward the target [s]; 0: never."""
-    stuck_progress_m: float = 10.0
-    """What counts as progress for the give-up rule [m]."""
 
 
 @dc.dataclass(frozen=True)

@@ -55,7 +55,7 @@ from pgoa_drake import guidance_vector
 from pgoa_drake.immutable import Immutable, frozen
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
-from pgoa_drake.planners.common import (PlannerContext, ProgressMonitor,
+from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
                                         cruise_or_avoid, remember, segment_clearance)
 from pgoa_drake.vehicle import wrap_angle
 
@@ -63,7 +63,7 @@ INFEASIBLE = 1e6
 
 
 @dc.dataclass
-class PsoPlannerConfig:
+class PsoPlannerConfig(BaselinePlannerConfig):
     replan_period: float = 1.0
     """Seconds between replans."""
     swarm_size: int = 30
@@ -92,12 +92,6 @@ class PsoPlannerConfig:
     toward the target [1/m]."""
     outlook_m: float = 80.0
     """Length of that onward line [m] (default: the sonar range)."""
-    caution_distance: float = 60.0
-    """Avoidance speed with a return within this distance, cruise speed otherwise [m]."""
-    stuck_window_s: float = 0.0
-    """Give up ('stuck') after this long without progress toward the target [s]; 0: never."""
-    stuck_progress_m: float = 10.0
-    """What counts as progress for the give-up rule [m]."""
 
 
 @dc.dataclass(frozen=True, eq=False)
