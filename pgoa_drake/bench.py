@@ -350,9 +350,10 @@ def _run_dask(jobs, client, on_result: Callable[[dict], None]) -> None:
 
 
 def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | None = None,
-             progress=None) -> list[dict]:
+             progress=None, on_row: Callable[[dict], None] | None = None) -> list[dict]:
     """Run every job (local pool, or Dask when `scheduler` is given); rows sorted by
-    (kind, planner, seed). `progress` is a stream for the progress line, or None."""
+    (kind, planner, seed). `progress` is a stream for the progress line, or None;
+    `on_row` is called with each row as it arrives."""
     rows: list[dict] = []
     if not jobs:
         return rows
@@ -364,6 +365,8 @@ def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | 
 
     def on_result(row):
         rows.append(row)
+        if on_row is not None:
+            on_row(row)
         bar.step()
 
     if client is not None:
@@ -579,16 +582,63 @@ def write_outputs(out: Path, rows: list[dict]) -> list[dict]:
     return summary
 
 
+JOURNAL = "episodes.partial.csv"
+"""Rows are appended here as episodes finish, so an interrupted bench keeps them
+(``--resume`` reuses them); removed once episodes.csv is written."""
+
+
+def _key(row_or_job) -> tuple:
+    if isinstance(row_or_job, dict):
+        return tuple(row_or_job[k] for k in KEY_COLUMNS)
+    return tuple(row_or_job[:3])
+
+
+def earlier_rows(out: Path) -> dict[tuple, dict]:
+    """The episodes a previous bench left in `out` (episodes.csv, then the journal of an
+    interrupted one), by (kind, planner, seed). BenchError if a file has other columns."""
+    rows: dict[tuple, dict] = {}
+    for path in (out / "episodes.csv", out / JOURNAL):
+        if not path.exists():
+            continue
+        with open(path, newline="") as f:
+            header = next(csv.reader(f), [])
+        if tuple(header) != COLUMNS:
+            raise BenchError(f"{path}: its columns are not this version's; run without --resume")
+        rows.update((_key(r), r) for r in read_table(path))
+    return rows
+
+
 def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               scheduler: str | None = None, duration: float | None = None,
               scenarios: str | Path | None = None, progress: bool = True,
-              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S) -> list[dict]:
+              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
-    Returns the episode rows. `progress`: the progress line on stderr."""
+    Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
+    episode that a previous bench in `out` already ran is taken from its files, not rerun
+    (run it with the same options)."""
     progress = sys.stderr if progress else None
     jobs = make_jobs(list(kinds), list(planners), list(seeds), scenarios_dir(scenarios), duration,
                      wall_limit_s)
-    Path(out).mkdir(parents=True, exist_ok=True)  # an unwritable --out fails before the runs
-    rows = run_jobs(jobs, workers=workers, scheduler=scheduler, progress=progress)
-    write_outputs(Path(out), rows)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)  # an unwritable --out fails before the runs
+    earlier = earlier_rows(out) if resume else {}
+    reused = [earlier[_key(j)] for j in jobs if _key(j) in earlier]
+    todo = [j for j in jobs if _key(j) not in earlier]
+    if reused and progress is not None:
+        progress.write(f"reusing {len(reused)} of {len(jobs)} episodes already in {out}\n")
+    with open(out / JOURNAL, "w", newline="") as journal:
+        writer = csv.writer(journal)
+        writer.writerow(COLUMNS)
+
+        def record(row):
+            writer.writerow([_cell(row.get(c)) for c in COLUMNS])
+            journal.flush()
+
+        for row in reused:
+            record(row)
+        rows = reused + run_jobs(todo, workers=workers, scheduler=scheduler, progress=progress,
+                                 on_row=record)
+    rows.sort(key=_key)
+    write_outputs(out, rows)
+    (out / JOURNAL).unlink()
     return rows

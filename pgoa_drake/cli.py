@@ -48,6 +48,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--workers", type=int, help="local worker processes (default: the CPU count)")
     b.add_argument("--out", default="bench_out", metavar="DIR", help="output directory")
     b.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    b.add_argument("--resume", action="store_true",
+                   help="reuse the episodes a previous (e.g. interrupted) bench left in --out")
     b.add_argument("--duration", type=float, help="simulated time limit [s] of every episode")
     b.add_argument("--episode-timeout", type=float, default=bench.EPISODE_WALL_LIMIT_S,
                    metavar="SECONDS", help="wall-time limit of one episode; over it, the episode is "
@@ -156,10 +158,15 @@ def _cmd_bench(args) -> int:
         start = time.perf_counter()
         rows = bench.run_bench(kinds, planners, seeds, args.out, workers=args.workers,
                                scheduler=args.scheduler, duration=args.duration,
-                               scenarios=directory, wall_limit_s=args.episode_timeout)
+                               scenarios=directory, wall_limit_s=args.episode_timeout,
+                               resume=args.resume)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the finished episodes are in {os.path.join(args.out, bench.JOURNAL)}; "
+              "run the same command with --resume to go on", file=sys.stderr)
+        return 130
     errors = sum(r["outcome"] == "error" for r in rows)
     print(f"{len(rows)} episodes in {time.perf_counter() - start:.1f} s"
           + (f" ({errors} raised: see the error column)" if errors else ""))

@@ -109,6 +109,41 @@ def test_memory_growth_by_hand():
                                              max_growth_mb=30.0)
 
 
+def test_resume_reuses_the_episodes_an_interrupted_bench_left(pool_runs, tmp_path, capsys):
+    full = read_rows(pool_runs[2] / "episodes.csv")
+    with open(tmp_path / bench.JOURNAL, "w", newline="") as f:      # as if stopped after 3 rows
+        f.write(",".join(bench.COLUMNS) + "\n")
+        f.writelines(",".join(r[c] for c in bench.COLUMNS) + "\n" for r in full[:3])
+    assert main(["bench", *TINY, "--workers", "1", "--resume", "--out", str(tmp_path)]) == 0
+    assert "reusing 3 of 4 episodes" in capsys.readouterr().err
+    resumed = read_rows(tmp_path / "episodes.csv")
+    assert without_timing(resumed) == without_timing(full)
+    assert resumed[:3] == full[:3]                        # taken as they were, worker columns too
+    assert resumed[3]["worker_pid"] != full[3]["worker_pid"]   # only the fourth was run again
+    assert not (tmp_path / bench.JOURNAL).exists()
+
+
+def test_resume_refuses_files_of_another_version(tmp_path, capsys):
+    (tmp_path / "episodes.csv").write_text("kind,planner,seed,outcome\nsimple,apf,1,reached\n")
+    assert main(["bench", *TINY, "--resume", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "episodes.csv" in err and "--resume" in err
+
+
+def test_a_bench_journals_rows_as_they_arrive(tmp_path, monkeypatch):
+    seen = []
+
+    def spy(jobs, workers, on_result):
+        for job in jobs:
+            on_result(bench.run_job(job))
+            seen.append(bench.read_table(tmp_path / bench.JOURNAL))
+    monkeypatch.setattr(bench, "_run_local", spy)
+    bench.run_bench(["simple"], ["direct"], [1, 2], tmp_path, duration=5.0, scenarios=SCENARIOS,
+                    progress=False)
+    assert [len(rows) for rows in seen] == [1, 2]
+    assert not (tmp_path / bench.JOURNAL).exists() and (tmp_path / "episodes.csv").exists()
+
+
 def test_episode_that_raises_becomes_an_error_row():
     good, = bench.make_jobs(["simple"], ["direct"], [1], SCENARIOS, duration=20.0)
     bad = (good[0], "no_such_planner") + good[2:]
