@@ -144,8 +144,10 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
         except OSError as e:
             raise BenchError(f"{path}: {e.strerror or e}") from None
         parse_scenario(texts[kind], str(path))  # ScenarioError names file and field
+    # Seed-major order: every stretch of the run mixes kinds and planners alike, so the
+    # time-left estimate holds from the start (results are sorted afterwards).
     return [(k, p, s, str(directory / KINDS[k]), texts[k], duration, wall_limit_s)
-            for k in kinds for p in planners for s in seeds]
+            for s in seeds for k in kinds for p in planners]
 
 
 # -- the vortex variants -------------------------------------------------------------------
