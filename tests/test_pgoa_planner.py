@@ -160,3 +160,40 @@ def test_ipopt_completes_a_paper_scenario():
     ep = run_episode(s)
     assert ep.outcome == "reached"
     assert ep.metrics["min_clearance_m"] >= 0.5 * s.auv.safety_distance
+
+
+def _following(planner, start_distance):
+    return dc.replace(planner.initial_memory(), mode=pgoa_planner.Mode.FOLLOW, follow_side=rules.LEFT,
+                      follow_start_distance=start_distance, target=tuple(TARGET))
+
+
+@pytest.mark.parametrize("start_distance, wall_x, mode", [
+    (50.0, None, pgoa_planner.Mode.NORMAL),     # whole way clear, target ahead: leave the wall
+    (50.0, 100.0, pgoa_planner.Mode.FOLLOW),    # next l_s clear but not the rest, and farther than at the start
+    (600.0, 100.0, pgoa_planner.Mode.NORMAL),   # next l_s clear and nearer than at the start
+    (50.0, 60.0, pgoa_planner.Mode.FOLLOW),     # a wall within l_s
+], ids=["clear", "blocked_beyond_l_s_farther", "blocked_beyond_l_s_nearer", "blocked_within_l_s"])
+def test_wall_following_is_left_when_the_way_opens(start_distance, wall_x, mode):
+    """A trap entered deep inside (start nearer the target than any point of the way out)
+    is still left once the target is ahead and the whole way to it is clear."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    near = np.zeros((0, 2)) if wall_x is None else np.column_stack(
+        [np.full(41, wall_x), np.linspace(-100.0, 100.0, 41)])
+    mem = planner._update_mode(0.0, STATE[:2], 0.0, TARGET, near, _following(planner, start_distance))
+    assert mem.mode == mode
+
+
+@pytest.mark.parametrize("wall_x, env", [(60.0, EnvironmentType.SIMPLE), (120.0, EnvironmentType.NONE)],
+                         ids=["wall_within_the_u_turn", "wall_beyond_it"])
+def test_a_target_behind_is_turned_to_by_a_solve_when_the_u_turn_is_tight(wall_x, env):
+    """The straight way back to a target behind is clear, but a U-turn (2 R_turn = 50 m
+    aside) towards it would run into a wall 60 m ahead: PGOA solves for a safe turn
+    instead of cruising into it; with the wall 120 m ahead it just cruises."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    ranges, p = perception_of(box(wall_x, -40.0, wall_x + 10.0, 40.0))
+    res = planner.plan(0.0, STATE, p, ranges, np.array([-500.0, 0.0]), planner.initial_memory())
+    assert res.env_type == env
+    if env == EnvironmentType.SIMPLE:
+        assert res.status != -1                                    # a solve, not a cruise
+        clearance = World([box(wall_x, -40.0, wall_x + 10.0, 40.0)]).clearance(res.predicted)
+        assert clearance.min() >= SCENARIO.auv.safety_distance - 0.5

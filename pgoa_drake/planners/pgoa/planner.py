@@ -214,7 +214,11 @@ class PgoaPlanner:
             mem = dc.replace(mem, mode=Mode.NORMAL, side_until=-math.inf, avoid_since=math.nan,
                              best_distance=distance)
         clear_near = not rules.path_blocked(near, pos, target, width, self.perception_config.l_s)
-        if mem.mode == Mode.FOLLOW and clear_near and aligned and distance < mem.follow_start_distance:
+        # Leave the wall when the target is ahead and either the whole way to it is clear, or
+        # the next l_s is and it is nearer than where the following began (a trap entered
+        # deep inside would otherwise never be left: it is never nearer than that again).
+        if mem.mode == Mode.FOLLOW and aligned and (
+                not blocked or (clear_near and distance < mem.follow_start_distance)):
             mem = dc.replace(mem, mode=Mode.NORMAL, side_until=-math.inf, avoid_since=math.nan,
                              best_distance=distance)
         if mem.mode == Mode.NORMAL:
@@ -248,10 +252,14 @@ class PgoaPlanner:
         width = a.safety_distance + c.clear_margin
         blocked = rules.path_blocked(near, pos, target, width, c.clear_length)
         nearest = float(np.min(np.hypot(*(near - pos).T))) if len(near) else math.inf
-        if not blocked and nearest >= a.safety_distance + c.safety_margin:
+        target_bearing = rules.bearing_of(target, pose)
+        # A target behind needs a U-turn whose circle reaches 2 R_turn aside: only cruise
+        # into it unsolved with nothing remembered that close.
+        turn_room = abs(target_bearing) <= 0.5 * math.pi or \
+            nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
+        if not blocked and nearest >= a.safety_distance + c.safety_margin and turn_room:
             return Decision(EnvironmentType.NONE, None, 0), dc.replace(mem, side_until=-math.inf,
                                                                        goal=None, goal_until=-math.inf)
-        target_bearing = rules.bearing_of(target, pose)
         if not blocked:   # something close, but not in the way: keep heading for the target, safely
             return Decision(EnvironmentType.SIMPLE, target, 0), mem
         held = self._held_goal(t, pose, mem)
