@@ -19,8 +19,8 @@ def main(argv: list[str]) -> int:
     except OSError as e:
         print(f"error: {e.filename}: {e.strerror}", file=sys.stderr)
         return 2
-    keys_b = {tuple(r[k] for k in bench.KEY_COLUMNS) for r in b}
-    common = sum(tuple(r[k] for k in bench.KEY_COLUMNS) in keys_b for r in a)
+    keys_b = {bench.episode_key(r) for r in b}
+    common = sum(bench.episode_key(r) in keys_b for r in a)
     diffs = bench.compare_episodes(a, b)
     columns = len(set(bench.COLUMNS) - set(bench.RUN_COLUMNS))
     print(f"{argv[0]}: {len(a)} episodes; {argv[1]}: {len(b)} episodes; {common} in common, "

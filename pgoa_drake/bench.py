@@ -378,7 +378,7 @@ def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | 
             client.close()
     else:
         _run_local(jobs, workers or os.cpu_count() or 1, on_result)
-    rows.sort(key=lambda r: (r["kind"], r["planner"], r["seed"]))
+    rows.sort(key=episode_key)
     return rows
 
 
@@ -507,13 +507,20 @@ def read_table(path) -> list[dict]:
 read_episodes = read_table
 
 
+def episode_key(row_or_job) -> tuple:
+    """(kind, planner, seed) of an episode row or a job."""
+    if isinstance(row_or_job, dict):
+        return tuple(row_or_job[k] for k in KEY_COLUMNS)
+    return tuple(row_or_job[:3])
+
+
 def compare_episodes(a: list[dict], b: list[dict], ignore=RUN_COLUMNS) -> list[str]:
     """Differences between two episode tables on the episodes both hold, keyed by (kind,
     planner, seed), ignoring the `ignore` columns; [] when they agree. An episode in only
     one table is not a difference (a 1-20 bench compares with the first rows of a 1-100 one),
     but no common episode at all is."""
-    index = {tuple(r[k] for k in KEY_COLUMNS): r for r in b}
-    common = [(tuple(r[k] for k in KEY_COLUMNS), r) for r in a if tuple(r[k] for k in KEY_COLUMNS) in index]
+    index = {episode_key(r): r for r in b}
+    common = [(episode_key(r), r) for r in a if episode_key(r) in index]
     if not common:
         return ["no episode in common"]
     diffs = []
@@ -589,12 +596,6 @@ JOURNAL = "episodes.partial.csv"
 (``--resume`` reuses them); removed once episodes.csv is written."""
 
 
-def _key(row_or_job) -> tuple:
-    if isinstance(row_or_job, dict):
-        return tuple(row_or_job[k] for k in KEY_COLUMNS)
-    return tuple(row_or_job[:3])
-
-
 def earlier_rows(out: Path) -> dict[tuple, dict]:
     """The episodes a previous bench left in `out` (episodes.csv, then the journal of an
     interrupted one), by (kind, planner, seed). BenchError if a file has other columns."""
@@ -606,7 +607,7 @@ def earlier_rows(out: Path) -> dict[tuple, dict]:
             header = next(csv.reader(f), [])
         if tuple(header) != COLUMNS:
             raise BenchError(f"{path}: its columns are not this version's; run without --resume")
-        rows.update((_key(r), r) for r in read_table(path))
+        rows.update((episode_key(r), r) for r in read_table(path))
     return rows
 
 
@@ -624,8 +625,8 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)  # an unwritable --out fails before the runs
     earlier = earlier_rows(out) if resume else {}
-    reused = [earlier[_key(j)] for j in jobs if _key(j) in earlier]
-    todo = [j for j in jobs if _key(j) not in earlier]
+    reused = [earlier[episode_key(j)] for j in jobs if episode_key(j) in earlier]
+    todo = [j for j in jobs if episode_key(j) not in earlier]
     if reused and progress is not None:
         progress.write(f"reusing {len(reused)} of {len(jobs)} episodes already in {out}\n")
     with open(out / JOURNAL, "w", newline="") as journal:
@@ -640,7 +641,7 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
             record(row)
         rows = reused + run_jobs(todo, workers=workers, scheduler=scheduler, progress=progress,
                                  on_row=record)
-    rows.sort(key=_key)
+    rows.sort(key=episode_key)
     write_outputs(out, rows)
     (out / JOURNAL).unlink()
     return rows
