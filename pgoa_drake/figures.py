@@ -115,7 +115,8 @@ def bench_cost_figure(summary: list[dict], path: Path) -> None:
     kinds = sorted({s["kind"] for s in summary}, key=lambda k: order.get(k, len(order)))
     planners = sorted({s["planner"] for s in summary}, key=lambda p: (p != "pgoa", p))
     cell = {(s["kind"], s["planner"]): s for s in summary}
-    n = max(s["n"] for s in summary)
+    ns = sorted({s["n"] for s in summary})
+    seeds = f"{ns[0]} seeds each" if len(ns) == 1 else f"{ns[0]}-{ns[-1]} seeds per planner"
     fig, axes = plt.subplots(1, len(COSTS), figsize=(2 * (2.2 + 2.2 * len(kinds)), 4.5))
     for ax, (key, ylabel) in zip(axes, COSTS):
         def value(kind, planner, key=key):
@@ -127,7 +128,7 @@ def bench_cost_figure(summary: list[dict], path: Path) -> None:
             return mean, None if ci != ci else ci, text, s["success_rate"] < 0.5
         _bars(ax, kinds, planners, value, ylabel=f"mean {ylabel}, reached episodes")
     axes[0].legend()
-    fig.suptitle(f"Planner cost per environment, {n} seeds each (mean and 95 % interval over the "
+    fig.suptitle(f"Planner cost per environment, {seeds} (mean and 95 % interval over the "
                  "episodes that reached the target; success rate over each bar; hatched: < 50 %)",
                  fontsize=9)
     fig.tight_layout()
@@ -182,9 +183,10 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
         p = out / "fig_cost_bench.png"
         bench_cost_figure(summary, p)
         written.append(p)
-        n = max(r["n"] for r in summary)
-        readme += [f"![cost over {n} seeds]({p.name})", "",
-                   f"*Fig. 16 over a bench of {n} seeds per environment (`{bench_dir}`): the mean "
+        ns = sorted({r["n"] for r in summary})
+        seeds = f"{ns[0]}" if len(ns) == 1 else f"{ns[0]}-{ns[-1]}"
+        readme += [f"![cost over {seeds} seeds]({p.name})", "",
+                   f"*Fig. 16 over a bench of {seeds} seeds per environment and planner (`{bench_dir}`): the mean "
                    "path length and grid cost over the episodes that reached the target, with "
                    "95 % intervals; each bar is labelled with the planner's success rate.*", ""]
     p = out / "costs.csv"
