@@ -15,7 +15,7 @@ def main(argv: list[str]) -> int:
         print("usage: compare_episodes.py A/episodes.csv B/episodes.csv", file=sys.stderr)
         return 2
     try:
-        a, b = (bench.read_episodes(p) for p in argv)
+        a, b = (bench.read_table(p) for p in argv)
     except OSError as e:
         print(f"error: {e.filename}: {e.strerror}", file=sys.stderr)
         return 2

@@ -479,12 +479,16 @@ def _cell(v) -> str:
     return str(v)
 
 
+def csv_row(row: dict, columns) -> list[str]:
+    """One row's cells as write_csv writes them (NaN and None empty, floats exact)."""
+    return [_cell(row.get(c)) for c in columns]
+
+
 def write_csv(path: Path, rows: list[dict], columns) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(columns)
-        for r in rows:
-            w.writerow([_cell(r.get(c)) for c in columns])
+        w.writerows(csv_row(r, columns) for r in rows)
 
 
 def read_table(path) -> list[dict]:
@@ -503,8 +507,6 @@ def read_table(path) -> list[dict]:
     with open(path, newline="") as f:
         return [{k: value(v) for k, v in r.items()} for r in csv.DictReader(f)]
 
-
-read_episodes = read_table
 
 
 def episode_key(row_or_job) -> tuple:
@@ -634,7 +636,7 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
         writer.writerow(COLUMNS)
 
         def record(row):
-            writer.writerow([_cell(row.get(c)) for c in COLUMNS])
+            writer.writerow(csv_row(row, COLUMNS))
             journal.flush()
 
         for row in reused:

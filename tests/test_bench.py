@@ -68,7 +68,7 @@ def test_bench_is_reproducible_across_worker_counts(pool_runs):
 
 
 def test_worker_columns_record_each_worker_and_its_memory(pool_runs):
-    rows = bench.read_episodes(pool_runs[1] / "episodes.csv")
+    rows = bench.read_table(pool_runs[1] / "episodes.csv")
     assert len({r["worker_pid"] for r in rows}) == 1          # one worker ran all four
     assert sorted(r["worker_episode"] for r in rows) == [1, 2, 3, 4]
     for r in rows:
