@@ -6,17 +6,41 @@ Bad input prints one line ``error: FILE: FIELD: what is wrong`` and exits 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 
 
 SUMMARY_KEYS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                 "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99", "wall_s",
                 "oracle_length_m", "path_length_ratio")
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that the bench stops its workers and keeps its journal
+    (by default SIGTERM kills the parent alone and its workers finish their episodes orphaned)."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    if threading.current_thread() is not threading.main_thread():  # signal() needs the main thread
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -156,17 +180,19 @@ def _cmd_bench(args) -> int:
         if args.scheduler and "://" not in args.scheduler:
             raise bench.BenchError(f"--scheduler: expected tcp://HOST:PORT, got '{args.scheduler}'")
         start = time.perf_counter()
-        rows = bench.run_bench(kinds, planners, seeds, args.out, workers=args.workers,
-                               scheduler=args.scheduler, duration=args.duration,
-                               scenarios=directory, wall_limit_s=args.episode_timeout,
-                               resume=args.resume)
+        with _sigterm_as_interrupt():
+            rows = bench.run_bench(kinds, planners, seeds, args.out, workers=args.workers,
+                                   scheduler=args.scheduler, duration=args.duration,
+                                   scenarios=directory, wall_limit_s=args.episode_timeout,
+                                   resume=args.resume)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: the finished episodes are in {os.path.join(args.out, bench.JOURNAL)}; "
+    except KeyboardInterrupt as e:
+        how = "terminated" if isinstance(e, _Terminated) else "interrupted"
+        print(f"\n{how}: the finished episodes are in {os.path.join(args.out, bench.JOURNAL)}; "
               "run the same command with --resume to go on", file=sys.stderr)
-        return 130
+        return 128 + int(signal.SIGTERM if isinstance(e, _Terminated) else signal.SIGINT)
     errors = sum(r["outcome"] == "error" for r in rows)
     print(f"{len(rows)} episodes in {time.perf_counter() - start:.1f} s"
           + (f" ({errors} raised: see the error column)" if errors else ""))

@@ -1,9 +1,13 @@
 """`pgoa bench`: files and columns, reproducibility across worker counts and Dask, error rows,
 summary statistics on a hand-made table, and the seeded vortex variants."""
 
+import contextlib
 import csv
 import math
+import signal
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -144,6 +148,50 @@ def test_a_bench_journals_rows_as_they_arrive(tmp_path, monkeypatch):
     assert not (tmp_path / bench.JOURNAL).exists() and (tmp_path / "episodes.csv").exists()
 
 
+def _children(pid: int) -> list[int]:
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[1]) == pid:
+                kids.append(int(stat.parent.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+def test_sigterm_stops_the_workers_and_keeps_the_journal(tmp_path):
+    # A long PGOA episode, so that a worker left orphaned would still be running when checked.
+    cmd = [sys.executable, "-m", "pgoa_drake.cli", "bench", "--kinds", "dense", "--planners", "pgoa",
+           "--seeds", "1", "--workers", "1", "--scenarios", str(SCENARIOS), "--out", str(tmp_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (tmp_path / bench.JOURNAL).exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(3.0)                                  # the worker is spawned and busy
+        workers = _children(proc.pid)
+        assert workers, "no worker process was started"
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143, err
+    assert "terminated: the finished episodes are in" in err and "Traceback" not in err
+    assert (tmp_path / bench.JOURNAL).exists()           # what --resume reads
+    deadline = time.monotonic() + 5
+    while any(map(_alive, workers)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(map(_alive, workers)), "a worker outlived the bench"
+
+
 def test_episode_that_raises_becomes_an_error_row():
     good, = bench.make_jobs(["simple"], ["direct"], [1], SCENARIOS, duration=20.0)
     bad = (good[0], "no_such_planner") + good[2:]
@@ -156,14 +204,13 @@ def test_episode_that_raises_becomes_an_error_row():
     assert [s["error_rate"] for s in summary] == [0.0, 1.0]
 
 
-@pytest.mark.skipif(not hasattr(__import__("signal"), "setitimer"), reason="SIGALRM is POSIX")
+@pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="SIGALRM is POSIX")
 def test_episode_over_its_wall_limit_becomes_an_error_row():
     job, = bench.make_jobs(["dense"], ["pgoa"], [1], SCENARIOS, wall_limit_s=0.3)
     row = bench.run_job(job)                       # in this (main) thread: SIGALRM applies
     assert row["outcome"] == "error"
     assert row["error"] == "EpisodeWallTimeout: episode over its wall-time limit of 0.3 s"
     assert row["worker_pid"] is not None
-    import signal
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)   # the timer is cleared
 
 
