@@ -11,7 +11,7 @@
 - ``summary.csv`` and ``summary.md``: per kind and planner (:func:`summarise`).
 
 Episodes run in a local ``multiprocessing`` spawn pool whose workers are recycled every
-:data:`TASKS_PER_CHILD` episodes (pydrake Python systems are never freed, DESIGN.md sec 6),
+:data:`EPISODES_PER_WORKER` episodes by default (pydrake Python systems are never freed, DESIGN.md sec 6),
 or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Workers receive
 plain tuples (kind, planner, seed, scenario path, scenario YAML text, duration), never
 pydrake objects. Start Dask workers with ``dask worker ADDRESS --lifetime 30m
@@ -41,7 +41,9 @@ import numpy as np
 
 KINDS = {"simple": "paper_simple_convex.yaml", "dense": "paper_dense_convex.yaml",
          "vortex": "paper_vortex.yaml"}
-TASKS_PER_CHILD = 10
+EPISODES_PER_WORKER = 10
+"""Default episodes a local worker runs before it is replaced: pydrake never frees a Python
+system, so a worker's memory grows with every episode it runs (DESIGN.md sec 6)."""
 EPISODE_WALL_LIMIT_S = 900.0
 """Default wall-time limit of one episode: it becomes an ``error`` row, the bench goes on.
 Episodes take 1-30 s; the limit only catches a hang."""
@@ -318,13 +320,14 @@ class Progress:
             self.stream.flush()
 
 
-def _run_local(jobs, workers: int, on_result: Callable[[dict], None]) -> None:
+def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
+               episodes_per_worker: int = EPISODES_PER_WORKER) -> None:
     import multiprocessing as mp
 
     # Spawned workers, recycled every few episodes: pydrake Python systems are never freed.
     # (multiprocessing.Pool: concurrent.futures' max_tasks_per_child hangs on Python 3.11.)
     with mp.get_context("spawn").Pool(min(workers, len(jobs)) or 1,
-                                      maxtasksperchild=TASKS_PER_CHILD) as pool:
+                                      maxtasksperchild=episodes_per_worker) as pool:
         for row in pool.imap_unordered(run_job, jobs, chunksize=1):
             on_result(row)
 
@@ -352,10 +355,14 @@ def _run_dask(jobs, client, on_result: Callable[[dict], None]) -> None:
 
 
 def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | None = None,
-             progress=None, on_row: Callable[[dict], None] | None = None) -> list[dict]:
+             progress=None, on_row: Callable[[dict], None] | None = None,
+             episodes_per_worker: int = EPISODES_PER_WORKER) -> list[dict]:
     """Run every job (local pool, or Dask when `scheduler` is given); rows sorted by
     (kind, planner, seed). `progress` is a stream for the progress line, or None;
-    `on_row` is called with each row as it arrives."""
+    `on_row` is called with each row as it arrives; a local worker is replaced after
+    `episodes_per_worker` episodes."""
+    if episodes_per_worker < 1:
+        raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     rows: list[dict] = []
     if not jobs:
         return rows
@@ -377,7 +384,7 @@ def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | 
         finally:
             client.close()
     else:
-        _run_local(jobs, workers or os.cpu_count() or 1, on_result)
+        _run_local(jobs, workers or os.cpu_count() or 1, on_result, episodes_per_worker)
     rows.sort(key=episode_key)
     return rows
 
@@ -616,7 +623,8 @@ def earlier_rows(out: Path) -> dict[tuple, dict]:
 def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               scheduler: str | None = None, duration: float | None = None,
               scenarios: str | Path | None = None, progress: bool = True,
-              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False) -> list[dict]:
+              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False,
+              episodes_per_worker: int = EPISODES_PER_WORKER) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
@@ -642,7 +650,7 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
         for row in reused:
             record(row)
         rows = reused + run_jobs(todo, workers=workers, scheduler=scheduler, progress=progress,
-                                 on_row=record)
+                                 on_row=record, episodes_per_worker=episodes_per_worker)
     rows.sort(key=episode_key)
     write_outputs(out, rows)
     (out / JOURNAL).unlink()

@@ -78,6 +78,9 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--episode-timeout", type=float, default=bench.EPISODE_WALL_LIMIT_S,
                    metavar="SECONDS", help="wall-time limit of one episode; over it, the episode is "
                    "an error row (default %(default)g; local pool only)")
+    b.add_argument("--episodes-per-worker", type=int, default=bench.EPISODES_PER_WORKER, metavar="N",
+                   help="replace a local worker after N episodes, to keep its memory flat "
+                   "(default %(default)d)")
     b.add_argument("--scenarios", metavar="DIR", help="directory of the paper_*.yaml scenarios")
     f = sub.add_parser("figures", help="paper-style figures: trajectories (Fig. 13-15), costs (Fig. 16)")
     f.add_argument("--out", required=True, metavar="DIR", help="output directory")
@@ -177,6 +180,8 @@ def _cmd_bench(args) -> int:
         seeds = bench.parse_seeds(args.seeds)
         if args.workers is not None and args.workers < 1:
             raise bench.BenchError(f"--workers: must be >= 1, got {args.workers}")
+        if args.episodes_per_worker < 1:
+            raise bench.BenchError(f"--episodes-per-worker: must be >= 1, got {args.episodes_per_worker}")
         if args.scheduler and "://" not in args.scheduler:
             raise bench.BenchError(f"--scheduler: expected tcp://HOST:PORT, got '{args.scheduler}'")
         start = time.perf_counter()
@@ -184,7 +189,8 @@ def _cmd_bench(args) -> int:
             rows = bench.run_bench(kinds, planners, seeds, args.out, workers=args.workers,
                                    scheduler=args.scheduler, duration=args.duration,
                                    scenarios=directory, wall_limit_s=args.episode_timeout,
-                                   resume=args.resume)
+                                   resume=args.resume,
+                                   episodes_per_worker=args.episodes_per_worker)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -86,10 +86,9 @@ def test_worker_columns_record_each_worker_and_its_memory(pool_runs):
     assert mem["first_rss_mb"] == pytest.approx(first["worker_rss_mb"])
 
 
-def test_workers_are_recycled(tmp_path, monkeypatch):
+def test_workers_are_recycled(tmp_path):
     jobs = bench.make_jobs(["simple"], ["direct"], [1, 2, 3], SCENARIOS, duration=5.0)
-    monkeypatch.setattr(bench, "TASKS_PER_CHILD", 2)
-    rows = bench.run_jobs(jobs, workers=1, progress=None)
+    rows = bench.run_jobs(jobs, workers=1, progress=None, episodes_per_worker=2)
     assert len({r["worker_pid"] for r in rows}) == 2           # 2 episodes, then a new process
     assert sorted(r["worker_episode"] for r in rows) == [1, 1, 2]
 
@@ -247,6 +246,7 @@ def test_scheduler_without_dask_is_one_line_error(monkeypatch, capsys, tmp_path)
     (["--seeds", "5-2"], "--seeds"),
     (["--seeds", "a"], "--seeds"),
     (["--workers", "0"], "--workers"),
+    (["--episodes-per-worker", "0"], "--episodes-per-worker: must be >= 1"),
     (["--duration", "-1"], "--duration"),
     (["--episode-timeout", "0"], "--episode-timeout"),
     (["--scheduler", "localhost"], "--scheduler"),
