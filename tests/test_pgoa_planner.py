@@ -9,6 +9,7 @@ from shapely.geometry import box
 
 from pgoa_drake import sonar
 from pgoa_drake.guidance_vector import GuidanceMode
+from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory
 from pgoa_drake.perception import perceive
 from pgoa_drake.planners import make_planner
 from pgoa_drake.planners.base import DIAG, EnvironmentType
@@ -197,3 +198,54 @@ def test_a_target_behind_is_turned_to_by_a_solve_when_the_u_turn_is_tight(wall_x
         assert res.status != -1                                    # a solve, not a cruise
         clearance = World([box(wall_x, -40.0, wall_x + 10.0, 40.0)]).clearance(res.predicted)
         assert clearance.min() >= SCENARIO.auv.safety_distance - 0.5
+
+
+def _walled(planner, wall_deg):
+    """Remembered walls 150 m round the AUV over wall_deg, centred ahead (+x), and a track
+    that came in along -x: (the wall points, the memory)."""
+    angles = np.radians(np.linspace(-0.5 * wall_deg, 0.5 * wall_deg, 121))
+    walls = 150.0 * np.column_stack([np.cos(angles), np.sin(angles)])
+    track = TrackMemory()
+    for x in np.arange(-100.0, 1.0, 5.0):
+        track = track.updated([x, 0.0], 0.0)
+    return walls, dc.replace(planner.initial_memory(), obstacles=ObstacleMemory().updated(walls, 0.0),
+                             track=track)
+
+
+@pytest.mark.parametrize("wall_deg, old_target, mode", [
+    (300.0, (0.0, 0.0), pgoa_planner.Mode.ESCAPE),   # walled round but for the way in: a trap
+    (120.0, (0.0, 0.0), pgoa_planner.Mode.NORMAL),   # a wall ahead only: avoid it as usual
+    (300.0, (), pgoa_planner.Mode.NORMAL),           # the mission's first target: nothing to go back to
+], ids=["trap", "wall_ahead", "first_target"])
+def test_a_target_reached_inside_a_trap_is_left_the_way_we_came(wall_deg, old_target, mode):
+    """A wide trap can be entered without ever feeling hemmed in (no wall following). When
+    the target inside it is reached, the remembered walls within trap_radius (150 m away
+    here, beyond hemmed_radius) show the trap, and PGOA goes back along its track."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    walls, mem = _walled(planner, wall_deg)
+    new = planner._update_mode(0.0, STATE[:2], 0.0, TARGET, walls, dc.replace(mem, target=old_target))
+    assert new.mode == mode
+    if mode == pgoa_planner.Mode.ESCAPE:
+        goal, _ = planner._breadcrumb(STATE[:2], new)
+        assert goal[0] <= -planner.config.follow_distance + 1e-9 and goal[1] == 0.0   # back along the track
+
+
+@pytest.mark.parametrize("wall_deg, target, escape_index, mode, entry_index", [
+    (300.0, TARGET, 10, pgoa_planner.Mode.ESCAPE, 0),                # back at the entry, still walled round
+    (120.0, TARGET, 10, pgoa_planner.Mode.NORMAL, 10),               # back at the entry, walls ahead only
+    (300.0, np.array([-500.0, 0.0]), 20, pgoa_planner.Mode.ESCAPE, 10),   # way clear, target behind, walled round
+    (120.0, np.array([-500.0, 0.0]), 20, pgoa_planner.Mode.NORMAL, 10),   # way clear, no longer walled round
+], ids=["entry_walled_round", "entry_open", "clear_walled_round", "clear_open"])
+def test_escape_goes_back_until_out_of_the_trap(wall_deg, target, escape_index, mode, entry_index):
+    """A trap noticed deep inside began where it is still walled round: going back along D
+    goes on past that point (perturbed vortex seeds 49 and 55 turned to the wall there and
+    went round the long way). With the way clear and no longer walled round, the escape
+    ends even with the target behind; still walled round, only with the target ahead."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    walls, mem = _walled(planner, wall_deg)
+    mem = dc.replace(mem, mode=pgoa_planner.Mode.ESCAPE, target=tuple(target), entry_index=10,
+                     escape_index=escape_index)
+    new = planner._update_mode(0.0, STATE[:2], 0.0, target, walls, mem)
+    assert new.mode == mode
+    if mode == pgoa_planner.Mode.ESCAPE:
+        assert new.entry_index == entry_index

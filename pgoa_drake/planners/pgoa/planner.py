@@ -81,14 +81,17 @@ class PgoaPlannerConfig:
     hemmed_fraction: float = 0.6
     """A share of blocked directions within hemmed_radius at least this means a trap (vortex)."""
     hemmed_radius: float = 100.0
+    trap_radius: float = 200.0
+    """At a new target, remembered walls in a hemmed_fraction of the directions within this
+    radius mean the last target was in a trap: go back the way we came (Sec 4.5.2) [m]."""
     exit_tolerance_deg: float = 15.0
     """Sec 4.5.2: a trap is left once the target is within this of the heading, way clear."""
     previous_plan_max_age_s: float = 3.0
+    """Fallback 1 reuses the previous plan if it is at most this old [s]."""
     reuse_plan_s: float = 2.0
     """Between fresh solves at most this far apart, a plan is reused while it still keeps
     the safety distance from here and aims at the same guidance point (0: solve every
     replan) [s]."""
-    """Fallback 1 reuses the previous plan if it is at most this old [s]."""
 
 
 REUSED = -2
@@ -207,12 +210,24 @@ class PgoaPlanner:
         aligned = abs(target_bearing) <= math.radians(c.exit_tolerance_deg)
         new_target = tuple(target) != mem.target
         if new_target:
-            if mem.mode == Mode.FOLLOW:   # the target in the trap is found: go back the way we came
+            # The target in the trap is found: go back the way we came. Inside a trap entered
+            # without ever feeling hemmed in (a wide spiral), the whole memory shows it.
+            if mem.mode == Mode.FOLLOW or (mem.target and self._in_trap(pos, mem.obstacles)):
                 mem = dc.replace(mem, mode=Mode.ESCAPE, escape_index=len(mem.track) - 1)
             mem = dc.replace(mem, target=tuple(target), best_distance=distance, avoid_since=math.nan)
-        if mem.mode == Mode.ESCAPE and ((not blocked and aligned) or mem.escape_index <= mem.entry_index):
-            mem = dc.replace(mem, mode=Mode.NORMAL, side_until=-math.inf, avoid_since=math.nan,
-                             best_distance=distance)
+        if mem.mode == Mode.ESCAPE:
+            # Out once the way is clear and the target ahead, or the way is clear and we are
+            # no longer walled round. Back where the trap began but still walled round (the
+            # trap was noticed deep inside it): keep going back, as far as the mission's start.
+            out = not blocked and (aligned or not self._in_trap(pos, mem.obstacles))
+            if not out and mem.escape_index <= mem.entry_index:
+                if mem.entry_index > 0 and self._in_trap(pos, mem.obstacles):
+                    mem = dc.replace(mem, entry_index=0)
+                else:
+                    out = True
+            if out:
+                mem = dc.replace(mem, mode=Mode.NORMAL, side_until=-math.inf, avoid_since=math.nan,
+                                 best_distance=distance)
         clear_near = not rules.path_blocked(near, pos, target, width, self.perception_config.l_s)
         # Leave the wall when the target is ahead and either the whole way to it is clear, or
         # the next l_s is and it is nearer than where the following began (a trap entered
@@ -239,6 +254,11 @@ class PgoaPlanner:
                     mem = dc.replace(mem, side=side, side_until=t + 2 * c.side_hold_s, avoid_since=t,
                                      goal=None, goal_until=-math.inf)
         return mem
+
+    def _in_trap(self, pos, obstacles: ObstacleMemory) -> bool:
+        c = self.config
+        walls = obstacles.near(pos, c.trap_radius)
+        return rules.blocked_bearing_fraction(walls, pos, c.trap_radius) >= c.hemmed_fraction
 
     def _decide(self, t, pose, target, near, perception, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
         c, a = self.config, self.auv
