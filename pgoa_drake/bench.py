@@ -361,8 +361,6 @@ def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | 
     (kind, planner, seed). `progress` is a stream for the progress line, or None;
     `on_row` is called with each row as it arrives; a local worker is replaced after
     `episodes_per_worker` episodes."""
-    if episodes_per_worker < 1:
-        raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     rows: list[dict] = []
     if not jobs:
         return rows
@@ -629,6 +627,8 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
     (run it with the same options)."""
+    if episodes_per_worker < 1:
+        raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     progress = sys.stderr if progress else None
     jobs = make_jobs(list(kinds), list(planners), list(seeds), scenarios_dir(scenarios), duration,
                      wall_limit_s)

@@ -180,8 +180,6 @@ def _cmd_bench(args) -> int:
         seeds = bench.parse_seeds(args.seeds)
         if args.workers is not None and args.workers < 1:
             raise bench.BenchError(f"--workers: must be >= 1, got {args.workers}")
-        if args.episodes_per_worker < 1:
-            raise bench.BenchError(f"--episodes-per-worker: must be >= 1, got {args.episodes_per_worker}")
         if args.scheduler and "://" not in args.scheduler:
             raise bench.BenchError(f"--scheduler: expected tcp://HOST:PORT, got '{args.scheduler}'")
         start = time.perf_counter()
