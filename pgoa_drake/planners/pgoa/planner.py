@@ -219,9 +219,10 @@ class PgoaPlanner:
             # Out once the way is clear and the target ahead, or the way is clear and we are
             # no longer walled round. Back where the trap began but still walled round (the
             # trap was noticed deep inside it): keep going back, as far as the mission's start.
-            out = not blocked and (aligned or not self._in_trap(pos, mem.obstacles))
+            walled_round = self._in_trap(pos, mem.obstacles)
+            out = not blocked and (aligned or not walled_round)
             if not out and mem.escape_index <= mem.entry_index:
-                if mem.entry_index > 0 and self._in_trap(pos, mem.obstacles):
+                if mem.entry_index > 0 and walled_round:
                     mem = dc.replace(mem, entry_index=0)
                 else:
                     out = True
