@@ -82,8 +82,9 @@ class PgoaPlannerConfig:
     """A share of blocked directions within hemmed_radius at least this means a trap (vortex)."""
     hemmed_radius: float = 100.0
     trap_radius: float = 200.0
-    """At a new target, remembered walls in a hemmed_fraction of the directions within this
-    radius mean the last target was in a trap: go back the way we came (Sec 4.5.2) [m]."""
+    """Remembered walls in a hemmed_fraction of the directions within this radius mean we
+    are walled round: at a new target, the last one was in a trap, so go back the way we
+    came (Sec 4.5.2); while going back, keep on until no longer walled round [m]."""
     exit_tolerance_deg: float = 15.0
     """Sec 4.5.2: a trap is left once the target is within this of the heading, way clear."""
     previous_plan_max_age_s: float = 3.0
