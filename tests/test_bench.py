@@ -167,25 +167,30 @@ def _alive(pid: int) -> bool:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
 def test_sigterm_stops_the_workers_and_keeps_the_journal(tmp_path):
-    # A long PGOA episode, so that a worker left orphaned would still be running when checked.
-    cmd = [sys.executable, "-m", "pgoa_drake.cli", "bench", "--kinds", "dense", "--planners", "pgoa",
-           "--seeds", "1", "--workers", "1", "--scenarios", str(SCENARIOS), "--out", str(tmp_path)]
+    # Synchronised on events, not on sleeps: the signal goes once the journal holds a first
+    # row (so a worker has run an episode), with hundreds of episodes still to go, and one
+    # worker that is never recycled, so that it is the one alive when the signal is sent.
+    cmd = [sys.executable, "-m", "pgoa_drake.cli", "bench", "--kinds", "simple", "--planners", "direct",
+           "--seeds", "1-500", "--duration", "60", "--workers", "1", "--episodes-per-worker", "1000",
+           "--scenarios", str(SCENARIOS), "--out", str(tmp_path)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    journal = tmp_path / bench.JOURNAL
     try:
-        deadline = time.monotonic() + 60
-        while not (tmp_path / bench.JOURNAL).exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(3.0)                                  # the worker is spawned and busy
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < deadline and not (
+                journal.exists() and len(journal.read_text().splitlines()) >= 2):
+            time.sleep(0.05)
+        assert proc.poll() is None, "the bench ended before it was signalled"
         workers = _children(proc.pid)
         assert workers, "no worker process was started"
         proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=30)
+        _, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
     assert proc.returncode == 143, err
     assert "terminated: the finished episodes are in" in err and "Traceback" not in err
-    assert (tmp_path / bench.JOURNAL).exists()           # what --resume reads
-    deadline = time.monotonic() + 5
+    assert len(bench.read_table(journal)) >= 1           # what --resume reads
+    deadline = time.monotonic() + 30
     while any(map(_alive, workers)) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not any(map(_alive, workers)), "a worker outlived the bench"
