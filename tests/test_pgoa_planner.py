@@ -15,6 +15,8 @@ from pgoa_drake.planners import make_planner
 from pgoa_drake.planners.base import DIAG, EnvironmentType
 from pgoa_drake.planners.pgoa import planner as pgoa_planner
 from pgoa_drake.planners.pgoa import rules
+from pgoa_drake.planners.pgoa.memory import Progress, TrapState
+from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import Fallback, PgoaPlannerConfig
 from pgoa_drake.scenario import Scenario, StartConfig, Waypoint, load_scenario
 from pgoa_drake.simulation import run_episode
@@ -51,7 +53,7 @@ def test_simple_obstacle_is_avoided_on_the_rule_side(obstacle, turn):
     planner = make_planner(PgoaPlannerConfig(), SCENARIO)
     res = plan_once(planner, obstacle)
     assert res.env_type == EnvironmentType.SIMPLE and res.status in (0, 1) and res.fallback == 0
-    assert res.memory.side == turn
+    assert res.memory.holds.side == turn and res.memory.mode == Mode.AVOID
     assert res.guidance[7] == SCENARIO.auv.avoidance_speed               # Sec 5: 2 m/s avoiding
     pred = res.predicted
     assert turn * pred[-1, 1] > 0                                          # the path bends that way
@@ -163,16 +165,27 @@ def test_ipopt_completes_a_paper_scenario():
     assert ep.metrics["min_clearance_m"] >= 0.5 * s.auv.safety_distance
 
 
+EMPTY = perception_of()[1]
+
+
+def step(planner, mem, near, target=TARGET):
+    """One transition (and the mode's guidance) on hand-made remembered points `near`."""
+    scene = planner.scene(0.0, STATE[:3], target, near, EMPTY)
+    mode, obs, mem = planner.step_mode(scene, mem)
+    _, mem = planner.guide(mode, scene, obs, mem)
+    return mode, mem
+
+
 def _following(planner, start_distance):
-    return dc.replace(planner.initial_memory(), mode=pgoa_planner.Mode.FOLLOW, follow_side=rules.LEFT,
-                      follow_start_distance=start_distance, target=tuple(TARGET))
+    return dc.replace(planner.initial_memory(), mode=Mode.FOLLOW_WALL, progress=Progress(tuple(TARGET)),
+                      trap=TrapState(follow_side=rules.LEFT, follow_start_distance=start_distance))
 
 
 @pytest.mark.parametrize("start_distance, wall_x, mode", [
-    (50.0, None, pgoa_planner.Mode.NORMAL),     # whole way clear, target ahead: leave the wall
-    (50.0, 100.0, pgoa_planner.Mode.FOLLOW),    # next l_s clear but not the rest, and farther than at the start
-    (600.0, 100.0, pgoa_planner.Mode.NORMAL),   # next l_s clear and nearer than at the start
-    (50.0, 60.0, pgoa_planner.Mode.FOLLOW),     # a wall within l_s
+    (50.0, None, Mode.CRUISE),         # whole way clear, target ahead: leave the wall
+    (50.0, 100.0, Mode.FOLLOW_WALL),   # next l_s clear but not the rest, and farther than at the start
+    (600.0, 100.0, Mode.DETOUR),       # next l_s clear and nearer than at the start
+    (50.0, 60.0, Mode.FOLLOW_WALL),    # a wall within l_s
 ], ids=["clear", "blocked_beyond_l_s_farther", "blocked_beyond_l_s_nearer", "blocked_within_l_s"])
 def test_wall_following_is_left_when_the_way_opens(start_distance, wall_x, mode):
     """A trap entered deep inside (start nearer the target than any point of the way out)
@@ -180,8 +193,7 @@ def test_wall_following_is_left_when_the_way_opens(start_distance, wall_x, mode)
     planner = make_planner(PgoaPlannerConfig(), SCENARIO)
     near = np.zeros((0, 2)) if wall_x is None else np.column_stack(
         [np.full(41, wall_x), np.linspace(-100.0, 100.0, 41)])
-    mem = planner._update_mode(0.0, STATE[:2], 0.0, TARGET, near, _following(planner, start_distance))
-    assert mem.mode == mode
+    assert step(planner, _following(planner, start_distance), near)[0] == mode
 
 
 @pytest.mark.parametrize("wall_x, env", [(60.0, EnvironmentType.SIMPLE), (120.0, EnvironmentType.NONE)],
@@ -213,9 +225,9 @@ def _walled(planner, wall_deg):
 
 
 @pytest.mark.parametrize("wall_deg, old_target, mode", [
-    (300.0, (0.0, 0.0), pgoa_planner.Mode.ESCAPE),   # walled round but for the way in: a trap
-    (120.0, (0.0, 0.0), pgoa_planner.Mode.NORMAL),   # a wall ahead only: avoid it as usual
-    (300.0, (), pgoa_planner.Mode.NORMAL),           # the mission's first target: nothing to go back to
+    (300.0, (0.0, 0.0), Mode.BACKTRACK),   # walled round but for the way in: a trap
+    (120.0, (0.0, 0.0), Mode.DETOUR),      # a wall ahead only: avoid it as usual
+    (300.0, (), Mode.DETOUR),              # the mission's first target: nothing to go back to
 ], ids=["trap", "wall_ahead", "first_target"])
 def test_a_target_reached_inside_a_trap_is_left_the_way_we_came(wall_deg, old_target, mode):
     """A wide trap can be entered without ever feeling hemmed in (no wall following). When
@@ -223,18 +235,18 @@ def test_a_target_reached_inside_a_trap_is_left_the_way_we_came(wall_deg, old_ta
     here, beyond hemmed_radius) show the trap, and PGOA goes back along its track."""
     planner = make_planner(PgoaPlannerConfig(), SCENARIO)
     walls, mem = _walled(planner, wall_deg)
-    new = planner._update_mode(0.0, STATE[:2], 0.0, TARGET, walls, dc.replace(mem, target=old_target))
-    assert new.mode == mode
-    if mode == pgoa_planner.Mode.ESCAPE:
-        goal, _ = planner._breadcrumb(STATE[:2], new)
+    new_mode, new = step(planner, dc.replace(mem, progress=Progress(old_target)), walls)
+    assert new_mode == mode
+    if mode == Mode.BACKTRACK:
+        goal, _ = planner._breadcrumb(STATE[:2], new.track, new.trap)
         assert goal[0] <= -planner.config.follow_distance + 1e-9 and goal[1] == 0.0   # back along the track
 
 
 @pytest.mark.parametrize("wall_deg, target, escape_index, mode, entry_index", [
-    (300.0, TARGET, 10, pgoa_planner.Mode.ESCAPE, 0),                # back at the entry, still walled round
-    (120.0, TARGET, 10, pgoa_planner.Mode.NORMAL, 10),               # back at the entry, walls ahead only
-    (300.0, np.array([-500.0, 0.0]), 20, pgoa_planner.Mode.ESCAPE, 10),   # way clear, target behind, walled round
-    (120.0, np.array([-500.0, 0.0]), 20, pgoa_planner.Mode.NORMAL, 10),   # way clear, no longer walled round
+    (300.0, TARGET, 10, Mode.BACKTRACK, 0),                   # back at the entry, still walled round
+    (120.0, TARGET, 10, Mode.DETOUR, 10),                     # back at the entry, walls ahead only
+    (300.0, np.array([-500.0, 0.0]), 20, Mode.BACKTRACK, 10),   # way clear, target behind, walled round
+    (120.0, np.array([-500.0, 0.0]), 20, Mode.CRUISE, 10),      # way clear, no longer walled round
 ], ids=["entry_walled_round", "entry_open", "clear_walled_round", "clear_open"])
 def test_escape_goes_back_until_out_of_the_trap(wall_deg, target, escape_index, mode, entry_index):
     """A trap noticed deep inside began where it is still walled round: going back along D
@@ -243,9 +255,9 @@ def test_escape_goes_back_until_out_of_the_trap(wall_deg, target, escape_index, 
     ends even with the target behind; still walled round, only with the target ahead."""
     planner = make_planner(PgoaPlannerConfig(), SCENARIO)
     walls, mem = _walled(planner, wall_deg)
-    mem = dc.replace(mem, mode=pgoa_planner.Mode.ESCAPE, target=tuple(target), entry_index=10,
-                     escape_index=escape_index)
-    new = planner._update_mode(0.0, STATE[:2], 0.0, target, walls, mem)
-    assert new.mode == mode
-    if mode == pgoa_planner.Mode.ESCAPE:
-        assert new.entry_index == entry_index
+    mem = dc.replace(mem, mode=Mode.BACKTRACK, progress=Progress(tuple(target)),
+                     trap=TrapState(entry_index=10, escape_index=escape_index))
+    new_mode, new = step(planner, mem, walls, target)
+    assert new_mode == mode
+    if mode == Mode.BACKTRACK:
+        assert new.trap.entry_index == entry_index

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from pgoa_drake import sonar
 from pgoa_drake.config import SonarConfig

@@ -6,16 +6,17 @@ At each replan:
 
 1. The current scan's returns join the world-frame :class:`ObstacleMemory`, and the
    position joins the track memory D (Sec 4.5.2).
-2. If the straight way to the target is clear and nothing is close, move toward the target
-   at cruise speed; no solve (Sec 4.4(1)).
-3. Otherwise, at the avoidance speed (Sec 5): with two or more obstacles in the avoidance
-   zones, pick a gap (dense, Eq 48-53); with one, apply Rule 1 / Rule 2 (Eq 20-21) and take
-   its guidance point (simple, Eq 30-42); in a trap, follow the wall (vortex, Eq 47); once
-   the target inside a trap is found, go back along the remembered way until the target
-   lies within +-15 deg ahead and the way is clear (Sec 4.5.2).
-4. Solve the program towards the guidance point; follow its first turn as an arc (Eq 45-46)
-   or its predicted point as a line of sight (Eq 43-44). If the solve fails: the previous
-   plan, then the rule-based guidance point, then an emergency turn (Rule 2), each counted.
+2. One :class:`~pgoa_drake.planners.pgoa.modes.Observation` of named predicates is made from
+   the perception and the memory, and :func:`~pgoa_drake.planners.pgoa.modes.next_mode`
+   picks the mode (the state machine of ``docs/pgoa_state_machine.md``).
+3. The mode's guidance function gives the guidance point: the target itself (CRUISE,
+   APPROACH), the rule point past an obstacle's edge (AVOID, Eq 20-21, 30-42), a gap (GAP,
+   Eq 48-53), the side the memory leaves open (DETOUR), the wall followed (FOLLOW_WALL,
+   Eq 47) or the remembered way back (BACKTRACK, Sec 4.5.2).
+4. Except in CRUISE, the program is solved towards that point; its first turn is followed as
+   an arc (Eq 45-46) or its predicted point as a line of sight (Eq 43-44). If the solve
+   fails: the previous plan, then the rule-based guidance point, then an emergency turn
+   (Rule 2), each counted.
 """
 
 import dataclasses as dc
@@ -24,10 +25,12 @@ import math
 import numpy as np
 
 from pgoa_drake import guidance_vector
-from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.pgoa import program, rules
+from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
+from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
+                                            Mode, Observation, next_mode, starts_backtrack, trap_mode)
 from pgoa_drake.planners.pgoa.prediction import CostWeights, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
 from pgoa_drake.vehicle import wrap_angle
@@ -36,7 +39,7 @@ from pgoa_drake.vehicle import wrap_angle
 @dc.dataclass
 class PgoaPlannerConfig:
     replan_period: float = 1.0
-    """Seconds between replans (DESIGN.md sec 5: 0.5-1 Hz)."""
+    """Seconds between replans (docs/design.md sec 5: 0.5-1 Hz)."""
     solver: str = "snopt"
     """'snopt' or 'ipopt'."""
     max_iterations: int = 20
@@ -53,8 +56,12 @@ class PgoaPlannerConfig:
     """k3 of Eq 25."""
     k_area: float = 1.0
     """k5 of Eq 27/29 (k4 of Eq 26 is constant at a fixed speed and left out)."""
+    trap_strategy: str = "paper"
+    """How traps are got out of: 'paper' (Sec 4.5.2: follow the wall, then go back along the
+    memory D)."""
     safety_margin: float = 15.0
-    """The safety cost (Eq 22) acts below D_s + safety_margin [m]."""
+    """The safety cost (Eq 22) acts below D_s + safety_margin; nothing remembered that close
+    means nothing is close [m]."""
     clear_margin: float = 10.0
     """The way is clear when nothing remembered is within D_s + clear_margin of it [m]."""
     clear_length: float = 120.0
@@ -67,20 +74,40 @@ class PgoaPlannerConfig:
     """How long a remembered return is kept [s]."""
     side_hold_s: float = 15.0
     """A chosen avoidance side is kept this long unless the way clears [s]."""
+    swap_side_hold_s: float = 30.0
+    """After a stall, the other side is kept this long [s]."""
     edge_offset: float = 40.0
     """Guidance points are placed this far beyond an obstacle's edge [m] (D_s + margin)."""
     gamma_c: float = 0.5
     """Attenuation factor of the gap selection (Eq 52)."""
+    gap_overshoot: float = 20.0
+    """The path through a gap is aimed this far beyond the gap's point [m]."""
+    gap_margin: float = 2.0
+    """Threading a gap, predicted points keep half its width less this [m] (constraint b)."""
     goal_hold_s: float = 8.0
     """A guidance point is kept this long while it stays ahead, so the rules do not flip
     between sides or gaps from one scan to the next [s]."""
+    hold_max_bearing_deg: float = 100.0
+    """A held guidance point is dropped once it is more than this off the heading [deg]."""
+    hold_reached: float = 15.0
+    """A held guidance point is dropped once the AUV is this close to it [m]."""
     follow_distance: float = 40.0
-    """Distance held from a vortex wall while following it (Eq 47) [m]."""
+    """Distance held from a vortex wall while following it (Eq 47) [m]; breadcrumbs of the way
+    back are at least this far ahead."""
+    follow_min_ahead: float = 10.0
+    """The Eq 47 guidance segment is used only if it reaches this far ahead [m]."""
+    follow_sweep_deg: float = 5.0
+    """Step of the sweep for a clear direction when the wall segment is not clear [deg]."""
     follow_after_s: float = 60.0
     """Avoiding this long without getting nearer the target: try the other side [s]."""
+    progress_step: float = 10.0
+    """Getting this much nearer the target than ever before counts as progress [m]."""
     hemmed_fraction: float = 0.6
     """A share of blocked directions within hemmed_radius at least this means a trap (vortex)."""
     hemmed_radius: float = 100.0
+    """Radius of the hemmed-in test over the returns near enough for a solve [m]."""
+    direction_bins: int = 36
+    """Directions the hemmed-in and walled-round tests divide the circle into."""
     trap_radius: float = 200.0
     """Remembered walls in a hemmed_fraction of the directions within this radius mean we
     are walled round: at a new target, the last one was in a trap, so go back the way we
@@ -93,6 +120,17 @@ class PgoaPlannerConfig:
     """Between fresh solves at most this far apart, a plan is reused while it still keeps
     the safety distance from here and aims at the same guidance point (0: solve every
     replan) [s]."""
+    reuse_goal_tolerance: float = 10.0
+    """A plan counts as aiming at the same guidance point if that moved less than this [m]."""
+    min_plan_speed: float = 0.5
+    """The program predicts at the current speed, but at least this [m/s]."""
+    clearance_relax: float = 1.0
+    """Already closer than D_s, constraint (b) asks for the current clearance less this [m]."""
+    emergency_turns: int = 9
+    """Constant turns over [-bound, bound] tried by the emergency fallback."""
+    arc_min_rate_fraction: float = 0.25
+    """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
+    a smaller one as LOS to the next predicted point (Eq 43-44)."""
 
 
 REUSED = -2
@@ -103,41 +141,9 @@ class Fallback:
     NONE, PREVIOUS_PLAN, RULE_POINT, EMERGENCY_TURN = 0, 1, 2, 3
 
 
-class Mode:
-    NORMAL, FOLLOW, ESCAPE = 0, 1, 2
-
-
-@dc.dataclass(frozen=True, eq=False)
-class PgoaMemory(Immutable):
-    """Everything PGOA carries from one replan to the next; replaced, never modified."""
-
-    obstacles: ObstacleMemory
-    track: TrackMemory
-    mode: int = Mode.NORMAL
-    side: int = 0
-    side_until: float = -math.inf
-    avoid_since: float = math.nan
-    best_distance: float = math.inf
-    follow_side: int = 0
-    follow_start_distance: float = math.inf
-    entry_index: int = 0
-    escape_index: int = 0
-    target: tuple = ()
-    goal: np.ndarray | None = None
-    """The guidance point in use, kept until goal_until while it stays ahead (hysteresis)."""
-    goal_until: float = -math.inf
-    goal_env: int = EnvironmentType.NONE
-    goal_min_distance: float = math.inf
-    rates: np.ndarray | None = None
-    guidance: np.ndarray | None = None
-    guidance_time: float = -math.inf
-    solve_time: float = -math.inf
-    solve_goal: np.ndarray | None = None
-
-
 @dc.dataclass(frozen=True)
 class Decision:
-    """What the rules decided at one replan."""
+    """What a mode's guidance function decided at one replan."""
 
     env: EnvironmentType
     goal: np.ndarray | None
@@ -148,12 +154,36 @@ class Decision:
     """Caps constraint (b) below D_s, e.g. to half a gap's width when threading it."""
 
 
+@dc.dataclass(frozen=True)
+class Scene:
+    """The raw inputs of one replan, as the guidance functions use them."""
+
+    t: float
+    pose: np.ndarray
+    """(x, y, psi)."""
+    target: np.ndarray
+    near: np.ndarray
+    """The remembered points that can matter this replan (:meth:`PgoaPlanner._relevant_points`)."""
+    perception: object
+    target_bearing: float
+    """Bearing of the target relative to the heading [rad]."""
+    distance: float
+    """Distance to the target [m]."""
+
+    @property
+    def pos(self) -> np.ndarray:
+        return self.pose[:2]
+
+
 class PgoaPlanner:
     needs_perception = True
 
     def __init__(self, config: PgoaPlannerConfig, scenario):
         if config.solver not in program.SOLVERS:
             raise ValueError(f"planner.solver: must be one of {', '.join(program.SOLVERS)}, got '{config.solver}'")
+        if config.trap_strategy not in TRAP_STRATEGIES:
+            raise ValueError(f"planner.trap_strategy: must be one of {', '.join(TRAP_STRATEGIES)}, "
+                             f"got '{config.trap_strategy}'")
         self.config = config
         self.auv = scenario.auv
         self.sonar = scenario.sonar
@@ -162,28 +192,56 @@ class PgoaPlanner:
         self.weights = CostWeights(safety=c.k_safety, heading_change=c.k_heading, target=c.k_target,
                                    area=c.k_area, safety_distance=a.safety_distance,
                                    safety_margin=c.safety_margin, l_s=p.l_s, l_d=p.l_d, mu=p.mu)
+        self._guide = {Mode.CRUISE: self._cruise, Mode.APPROACH: self._approach, Mode.AVOID: self._avoid,
+                       Mode.GAP: self._gap, Mode.DETOUR: self._detour, Mode.FOLLOW_WALL: self._follow_wall,
+                       Mode.BACKTRACK: self._backtrack}
 
     def initial_memory(self) -> PgoaMemory:
         return PgoaMemory(ObstacleMemory(horizon_s=self.config.memory_horizon_s), TrackMemory())
 
     # -- the replan -------------------------------------------------------------------------
     def plan(self, t, state, perception, ranges, target, memory: PgoaMemory) -> PlanResult:
-        c, a = self.config, self.auv
         pos, psi, u = np.asarray(state[:2], float), float(state[2]), float(state[3])
-        pose = np.array([pos[0], pos[1], psi])
         returns = [o.points for o in perception.obstacles]
         obstacles = memory.obstacles.updated(np.concatenate(returns) if returns else np.zeros((0, 2)), t)
         mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi))
-        target = np.asarray(target, float)
-        near = self._relevant_points(obstacles, pos, u)
-        mem = self._update_mode(t, pos, psi, target, near, mem)
-        decision, mem = self._decide(t, pose, target, near, perception, mem)
+        scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, self._relevant_points(obstacles, pos, u),
+                           perception)
+        mode, obs, mem = self.step_mode(scene, mem)
+        decision, mem = self.guide(mode, scene, obs, mem)
         n_obs = perception.n_obstacles
-        if decision.env == EnvironmentType.NONE:
-            g = guidance_vector.point(target, pos, a.cruise_speed)
-            return PlanResult(g, dc.replace(mem, rates=None, guidance=g, guidance_time=t),
-                              status=-1, env_type=decision.env, n_obstacles=n_obs)
-        return self._solve(t, pose, u, near, decision, mem, n_obs)
+        if mode == Mode.CRUISE:
+            g = guidance_vector.point(scene.target, pos, self.auv.cruise_speed)
+            return PlanResult(g, self._unsolved(mem, g, t), status=-1, env_type=decision.env, n_obstacles=n_obs)
+        return self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs)
+
+    @staticmethod
+    def scene(t, pose, target, near, perception) -> Scene:
+        """A replan's inputs; `near` are the remembered points that matter (world frame)."""
+        pose, target = np.asarray(pose, float), np.asarray(target, float)
+        return Scene(t, pose, target, np.asarray(near, float).reshape(-1, 2), perception,
+                     rules.bearing_of(target, pose), float(np.hypot(*(target - pose[:2]))))
+
+    def guide(self, mode: Mode, scene: Scene, obs: Observation, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
+        """The guidance point of `mode` (its held point if it still holds), and the memory in that mode."""
+        if mode == obs.held and mem.holds.goal is not None:   # held (a stall has dropped the point)
+            h = mem.holds
+            decision = Decision(EnvironmentType(h.goal_env), h.goal, h.side if scene.t < h.side_until else 0,
+                                min_distance=h.goal_min_distance)
+        else:
+            decision, mem = self._guide[mode](scene, obs, mem)
+        return decision, dc.replace(mem, mode=mode)
+
+    def step_mode(self, scene: Scene, mem: PgoaMemory) -> tuple[Mode, Observation, PgoaMemory]:
+        """Observe, take the transition of :func:`next_mode` and apply its actions to the
+        memory (whose obstacles and track already hold this replan's scan and position)."""
+        had_target = mem.progress.target != ()
+        new_target = tuple(scene.target) != mem.progress.target
+        if new_target:
+            mem = dc.replace(mem, progress=Progress.start(scene.target, scene.distance))
+        obs = self.observe(scene, mem, new_target, had_target)
+        mode = next_mode(mem.mode, obs, self.config.trap_strategy)
+        return mode, obs, self._transition_actions(scene, obs, mem, mode)
 
     def _relevant_points(self, obstacles: ObstacleMemory, pos, u: float) -> np.ndarray:
         """The remembered points that can matter this replan: within the clear-check length or
@@ -201,141 +259,167 @@ class PgoaPlanner:
             near = near[np.argpartition(d2, c.max_solve_points)[: c.max_solve_points]]
         return near
 
-    # -- modes: normal / follow the wall / escape along the remembered way (Sec 4.5.2) ------
-    def _update_mode(self, t, pos, psi, target, near, mem: PgoaMemory) -> PgoaMemory:
-        c = self.config
-        width = self.auv.safety_distance + c.clear_margin
-        blocked = rules.path_blocked(near, pos, target, width, c.clear_length)
-        distance = float(np.hypot(*(target - pos)))
-        target_bearing = float(wrap_angle(math.atan2(*(target - pos)[::-1]) - psi))
-        aligned = abs(target_bearing) <= math.radians(c.exit_tolerance_deg)
-        new_target = tuple(target) != mem.target
-        if new_target:
-            # The target in the trap is found: go back the way we came. Inside a trap entered
-            # without ever feeling hemmed in (a wide spiral), the whole memory shows it.
-            if mem.mode == Mode.FOLLOW or (mem.target and self._in_trap(pos, mem.obstacles)):
-                mem = dc.replace(mem, mode=Mode.ESCAPE, escape_index=len(mem.track) - 1)
-            mem = dc.replace(mem, target=tuple(target), best_distance=distance, avoid_since=math.nan)
-        if mem.mode == Mode.ESCAPE:
-            # Out once the way is clear and the target ahead, or the way is clear and we are
-            # no longer walled round. Back where the trap began but still walled round (the
-            # trap was noticed deep inside it): keep going back, as far as the mission's start.
-            walled_round = self._in_trap(pos, mem.obstacles)
-            out = not blocked and (aligned or not walled_round)
-            if not out and mem.escape_index <= mem.entry_index:
-                if mem.entry_index > 0 and walled_round:
-                    mem = dc.replace(mem, entry_index=0)
-                else:
-                    out = True
-            if out:
-                mem = dc.replace(mem, mode=Mode.NORMAL, side_until=-math.inf, avoid_since=math.nan,
-                                 best_distance=distance)
-        clear_near = not rules.path_blocked(near, pos, target, width, self.perception_config.l_s)
-        # Leave the wall when the target is ahead and either the whole way to it is clear, or
-        # the next l_s is and it is nearer than where the following began (a trap entered
-        # deep inside would otherwise never be left: it is never nearer than that again).
-        if mem.mode == Mode.FOLLOW and aligned and (
-                not blocked or (clear_near and distance < mem.follow_start_distance)):
-            mem = dc.replace(mem, mode=Mode.NORMAL, side_until=-math.inf, avoid_since=math.nan,
-                             best_distance=distance)
-        if mem.mode == Mode.NORMAL:
-            if not blocked:
-                mem = dc.replace(mem, avoid_since=math.nan, best_distance=min(mem.best_distance, distance))
-            else:
-                if math.isnan(mem.avoid_since) or distance < mem.best_distance - 10.0:
-                    mem = dc.replace(mem, avoid_since=t, best_distance=min(mem.best_distance, distance))
-                hemmed = rules.blocked_bearing_fraction(near, pos, c.hemmed_radius) >= c.hemmed_fraction
-                if hemmed:   # a trap (Sec 4.5.2): follow its wall, round the way that turns less (Eq 20)
-                    side, _ = self._memory_side(np.array([pos[0], pos[1], psi]), target, near,
-                                                self.auv.safety_distance + c.clear_margin, 0)
-                    mem = dc.replace(mem, mode=Mode.FOLLOW, follow_side=side, follow_start_distance=distance,
-                                     entry_index=len(mem.track) - 1, goal=None, goal_until=-math.inf)
-                elif t - mem.avoid_since >= c.follow_after_s:
-                    # No progress this way round: try the other side for a while.
-                    side = -mem.side if mem.side else RIGHT
-                    mem = dc.replace(mem, side=side, side_until=t + 2 * c.side_hold_s, avoid_since=t,
-                                     goal=None, goal_until=-math.inf)
+    # -- observation and transitions ----------------------------------------------------------
+    def observe(self, scene: Scene, mem: PgoaMemory, new_target: bool, had_target: bool) -> Observation:
+        """This replan's predicates (see :class:`~pgoa_drake.planners.pgoa.modes.Observation`)."""
+        c, a = self.config, self.auv
+        pos, near, t = scene.pos, scene.near, scene.t
+        width = a.safety_distance + c.clear_margin
+        blocked = rules.path_blocked(near, pos, scene.target, width, c.clear_length)
+        nearest = float(np.min(np.hypot(*(near - pos).T))) if len(near) else math.inf
+        # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
+        turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
+            nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
+        trap = mem.trap
+        walled_round = self._walled_round(pos, mem.obstacles)
+        obs = dict(new_target=new_target, had_target=had_target, blocked=blocked,
+                   blocked_near=rules.path_blocked(near, pos, scene.target, width, self.perception_config.l_s),
+                   close=nearest < a.safety_distance + c.safety_margin, turn_room=turn_room,
+                   aligned=abs(scene.target_bearing) <= math.radians(c.exit_tolerance_deg),
+                   hemmed=rules.blocked_bearing_fraction(near, pos, c.hemmed_radius, c.direction_bins)
+                   >= c.hemmed_fraction,
+                   walled_round=walled_round,
+                   nearer_than_wall_start=scene.distance < trap.follow_start_distance,
+                   trap_entry_is_start=trap.entry_index == 0,
+                   stalled=mem.progress.stalled(t, scene.distance, blocked, c.progress_step, c.follow_after_s),
+                   held=self._held_mode(scene, mem.holds))
+        in_zone = [o for o in scene.perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
+        return Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
+                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
+                           n_in_zone=len(in_zone), gap=self._choose_gap(scene))
+
+    def _transition_actions(self, scene: Scene, obs: Observation, mem: PgoaMemory, mode: Mode) -> PgoaMemory:
+        """What this replan's transition does to the memory (``docs/pgoa_state_machine.md``):
+        a way back starts at the newest breadcrumb; leaving a trap mode frees the side and
+        restarts the progress clock; outside a trap the clock runs and a stall swaps the
+        side; following a wall starts with the side that turns less and notes where in D
+        the trap began."""
+        c, t = self.config, scene.t
+        before = mem.mode
+        starting = starts_backtrack(before, obs)
+        if starting:
+            mem = dc.replace(mem, trap=dc.replace(mem.trap, escape_index=len(mem.track) - 1))
+        if trap_mode(before, obs) is not None:
+            return mem
+        left_trap = starting or before in TRAP_MODES
+        if left_trap:
+            mem = dc.replace(mem, holds=dc.replace(mem.holds, side_until=-math.inf),
+                             progress=Progress.start(scene.target, scene.distance))
+        mem = dc.replace(mem, progress=mem.progress.updated(t, scene.distance, obs.blocked, c.progress_step))
+        if mode == Mode.FOLLOW_WALL:
+            side, _ = self._memory_side(scene, self.auv.safety_distance + c.clear_margin, 0)
+            return dc.replace(mem, holds=mem.holds.without_goal(),
+                              trap=dc.replace(mem.trap, follow_side=side, follow_start_distance=scene.distance,
+                                              entry_index=len(mem.track) - 1))
+        if obs.blocked and obs.stalled and not left_trap:
+            # No progress this way round: try the other side for a while.
+            h = mem.holds
+            side = -h.side if h.side else RIGHT
+            mem = dc.replace(mem, holds=dc.replace(h, side=side, side_until=t + c.swap_side_hold_s).without_goal(),
+                             progress=dc.replace(mem.progress, avoid_since=t))
         return mem
 
-    def _in_trap(self, pos, obstacles: ObstacleMemory) -> bool:
+    def _walled_round(self, pos, obstacles: ObstacleMemory) -> bool:
         c = self.config
         walls = obstacles.near(pos, c.trap_radius)
-        return rules.blocked_bearing_fraction(walls, pos, c.trap_radius) >= c.hemmed_fraction
+        return rules.blocked_bearing_fraction(walls, pos, c.trap_radius, c.direction_bins) >= c.hemmed_fraction
 
-    def _decide(self, t, pose, target, near, perception, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
-        c, a = self.config, self.auv
-        pos = pose[:2]
-        if mem.mode == Mode.ESCAPE:
-            goal, index = self._breadcrumb(pos, mem)
-            return Decision(EnvironmentType.VORTEX, goal, 0), dc.replace(mem, escape_index=index)
-        if mem.mode == Mode.FOLLOW:
-            return Decision(EnvironmentType.VORTEX, self._follow_goal(pose, near, perception, mem.follow_side),
-                            mem.follow_side), mem
-        width = a.safety_distance + c.clear_margin
-        blocked = rules.path_blocked(near, pos, target, width, c.clear_length)
-        nearest = float(np.min(np.hypot(*(near - pos).T))) if len(near) else math.inf
-        target_bearing = rules.bearing_of(target, pose)
-        # A target behind needs a U-turn whose circle reaches 2 R_turn aside: only cruise
-        # into it unsolved with nothing remembered that close.
-        turn_room = abs(target_bearing) <= 0.5 * math.pi or \
-            nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
-        if not blocked and nearest >= a.safety_distance + c.safety_margin and turn_room:
-            return Decision(EnvironmentType.NONE, None, 0), dc.replace(mem, side_until=-math.inf,
-                                                                       goal=None, goal_until=-math.inf)
-        if not blocked:   # something close, but not in the way: keep heading for the target, safely
-            return Decision(EnvironmentType.SIMPLE, target, 0), mem
-        held = self._held_goal(t, pose, mem)
-        if held is not None:
-            return held, mem
-        in_zone = [o for o in perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
-        in_view = list(perception.obstacles)
-        if len(in_view) >= 2:
-            # Room for half the safety distance on each side plus the hull, or it is not a gap.
-            min_width = max(4.0 * a.length, a.safety_distance + 2.0 * a.length)
-            gap = rules.choose_gap(rules.gap_candidates(in_view, pose, offset=c.edge_offset), target_bearing,
-                                   a.length, c.gamma_c, 0.5 * self.sonar.fov, min_width)
-            if gap is not None:
-                through = gap.point + 20.0 * rules.unit(math.atan2(*(gap.point - pos)[::-1]))
-                decision = Decision(EnvironmentType.DENSE, through, 0,
-                                    min_distance=0.5 * gap.width - 2.0 if math.isfinite(gap.width) else math.inf)
-                return decision, self._hold(t, decision, mem)
-        side = mem.side if (mem.side and t < mem.side_until) else 0
-        if in_zone:
-            ob = min(in_zone, key=lambda o: o.nearest.distance)
-            chosen = bool(side)
-            if not side:
-                side = self._choose_side(ob, pose, target, target_bearing)
-            goal = self._simple_goal(ob, pose, side)
-            if not chosen and rules.segment_clearance(near, pos, goal) < a.safety_distance:
-                other = self._simple_goal(ob, pose, -side)   # the rule's side is walled off: the other
-                if rules.segment_clearance(near, pos, other) >= a.safety_distance:
-                    side, goal = -side, other
-            r_side = ob.r_max_left if side == LEFT else ob.r_max_right
-            env = EnvironmentType.DENSE if len(in_zone) >= 2 else EnvironmentType.SIMPLE
-            decision = Decision(env, goal, side, r_side)
-        else:
-            side, goal = self._memory_side(pose, target, near, width, side)
-            decision = Decision(EnvironmentType.SIMPLE, goal, side)
-        mem = dc.replace(mem, side=side, side_until=t + c.side_hold_s if side != mem.side
-                         or t >= mem.side_until else mem.side_until)
-        return decision, self._hold(t, decision, mem)
+    def _held_mode(self, scene: Scene, h: Holds) -> Mode | None:
+        """The mode whose guidance point is still held: recent, still ahead and not reached."""
+        c = self.config
+        if h.goal is None or scene.t >= h.goal_until:
+            return None
+        if (abs(rules.bearing_of(h.goal, scene.pose)) > math.radians(c.hold_max_bearing_deg)
+                or np.hypot(*(h.goal - scene.pos)) < c.hold_reached):
+            return None
+        return h.goal_mode
+
+    def _hold(self, t, mode: Mode, decision: Decision, holds: Holds) -> Holds:
+        return dc.replace(holds, goal=np.asarray(decision.goal, float), goal_until=t + self.config.goal_hold_s,
+                          goal_mode=mode, goal_env=int(decision.env), goal_min_distance=decision.min_distance)
+
+    # -- one guidance function per mode ---------------------------------------------------------
+    def _cruise(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Sec 4.4(1): straight at the target; every hold is dropped."""
+        holds = dc.replace(mem.holds, side_until=-math.inf).without_goal()
+        return Decision(EnvironmentType.NONE, None, 0), dc.replace(mem, holds=holds)
+
+    def _approach(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Something close, but not in the way: keep heading for the target, safely."""
+        return Decision(EnvironmentType.SIMPLE, scene.target, 0), mem
+
+    def _gap(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Sec 4.5.3: aim beyond the chosen gap; constraint (b) asks for half its width."""
+        c, gap = self.config, obs.gap
+        through = gap.point + c.gap_overshoot * rules.unit(math.atan2(*(gap.point - scene.pos)[::-1]))
+        decision = Decision(EnvironmentType.DENSE, through, 0,
+                            min_distance=0.5 * gap.width - c.gap_margin if math.isfinite(gap.width) else math.inf)
+        return decision, dc.replace(mem, holds=self._hold(scene.t, Mode.GAP, decision, mem.holds))
+
+    def _avoid(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Sec 4.5.1: Rule 1 / Rule 2 choose the side of the nearest obstacle in the zones
+        (unless a side is held), and its guidance point lies past that edge (Eq 37-42) or at
+        the fan's edge; a side the memory walls off gives way to the other."""
+        a, pos = self.auv, scene.pos
+        in_zone = [o for o in scene.perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
+        side = self._held_side(scene.t, mem.holds)
+        ob = min(in_zone, key=lambda o: o.nearest.distance)
+        chosen = bool(side)
+        if not side:
+            side = self._choose_side(ob, scene.pose, scene.target, scene.target_bearing)
+        goal = self._simple_goal(ob, scene.pose, side)
+        if not chosen and rules.segment_clearance(scene.near, pos, goal) < a.safety_distance:
+            other = self._simple_goal(ob, scene.pose, -side)   # the rule's side is walled off: the other
+            if rules.segment_clearance(scene.near, pos, other) >= a.safety_distance:
+                side, goal = -side, other
+        r_side = ob.r_max_left if side == LEFT else ob.r_max_right
+        env = EnvironmentType.DENSE if len(in_zone) >= 2 else EnvironmentType.SIMPLE
+        return self._sided(scene, Mode.AVOID, Decision(env, goal, side, r_side), mem)
+
+    def _detour(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Remembered obstacles block the way, none in the zones: round their least-turn side."""
+        width = self.auv.safety_distance + self.config.clear_margin
+        side, goal = self._memory_side(scene, width, self._held_side(scene.t, mem.holds))
+        return self._sided(scene, Mode.DETOUR, Decision(EnvironmentType.SIMPLE, goal, side), mem)
+
+    def _held_side(self, t, h: Holds) -> int:
+        return h.side if (h.side and t < h.side_until) else 0
+
+    def _sided(self, scene: Scene, mode: Mode, decision: Decision, mem: PgoaMemory):
+        """Keep the side chosen (for side_hold_s from when it changed) and hold the point."""
+        h, t, side = mem.holds, scene.t, decision.side
+        holds = dc.replace(h, side=side, side_until=t + self.config.side_hold_s
+                           if side != h.side or t >= h.side_until else h.side_until)
+        return decision, dc.replace(mem, holds=self._hold(t, mode, decision, holds))
+
+    def _follow_wall(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        side = mem.trap.follow_side
+        return Decision(EnvironmentType.VORTEX, self._follow_goal(scene, side), side), mem
+
+    def _backtrack(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Sec 4.5.2: back along D. Back where the trap began but still walled round (the trap
+        was noticed deep inside it): keep going back, as far as the mission's start."""
+        trap = mem.trap
+        if trap.escape_index <= trap.entry_index and trap.entry_index > 0 and obs.walled_round:
+            trap = dc.replace(trap, entry_index=0)
+        goal, index = self._breadcrumb(scene.pos, mem.track, trap)
+        return Decision(EnvironmentType.VORTEX, goal, 0), dc.replace(mem, trap=dc.replace(trap, escape_index=index))
+
+    # -- the rules' helpers -------------------------------------------------------------------
+    def _choose_gap(self, scene: Scene):
+        """Eq 48-53 over this scan's obstacles (two or more), or None."""
+        a, c = self.auv, self.config
+        in_view = list(scene.perception.obstacles)
+        if len(in_view) < 2:
+            return None
+        # Room for half the safety distance on each side plus the hull, or it is not a gap.
+        min_width = max(4.0 * a.length, a.safety_distance + 2.0 * a.length)
+        return rules.choose_gap(rules.gap_candidates(in_view, scene.pose, offset=c.edge_offset),
+                                scene.target_bearing, a.length, c.gamma_c, 0.5 * self.sonar.fov, min_width)
 
     def _simple_goal(self, ob, pose, side) -> np.ndarray:
         return rules.simple_guidance_point(ob, pose, side, offset=self.config.edge_offset, fov=self.sonar.fov,
                                            fan_distance=self.perception_config.l_s)[0]
-
-    def _hold(self, t, decision: Decision, mem: PgoaMemory) -> PgoaMemory:
-        return dc.replace(mem, goal=np.asarray(decision.goal, float), goal_until=t + self.config.goal_hold_s,
-                          goal_env=int(decision.env), goal_min_distance=decision.min_distance)
-
-    def _held_goal(self, t, pose, mem: PgoaMemory) -> Decision | None:
-        """The previous guidance point, if it is recent, still ahead and not yet reached."""
-        if mem.goal is None or t >= mem.goal_until:
-            return None
-        if abs(rules.bearing_of(mem.goal, pose)) > math.radians(100.0) or np.hypot(*(mem.goal - pose[:2])) < 15.0:
-            return None
-        return Decision(EnvironmentType(mem.goal_env), mem.goal, mem.side if t < mem.side_until else 0,
-                        min_distance=mem.goal_min_distance)
 
     def _choose_side(self, ob, pose, target, target_bearing) -> int:
         """Rule 1 in the safe zone; Rule 2a (Eq 20-21) for a BO / UBO in the emergency zone."""
@@ -348,11 +432,11 @@ class PgoaPlanner:
         distance = float(np.hypot(*(np.asarray(target) - pose[:2])))
         return rules.rule2_side(distance, lam_l, lam_r, ob.r_max_right)
 
-    def _memory_side(self, pose, target, near, width, side):
+    def _memory_side(self, scene: Scene, width, side):
         """Remembered obstacles block the way but none is in view: pass them on the side that
         turns least from the target (Eq 20), aiming past their extreme tangent."""
-        pos = pose[:2]
-        to_target = math.atan2(*(np.asarray(target) - pos)[::-1])
+        pos, near = scene.pos, scene.near
+        to_target = math.atan2(*(np.asarray(scene.target) - pos)[::-1])
         d = near - pos
         dist = np.hypot(d[:, 0], d[:, 1])
         ahead = dist <= self.config.clear_length + width
@@ -365,17 +449,17 @@ class PgoaPlanner:
         way = to_target + (left_way if side == LEFT else right_way)
         return side, pos + self.config.clear_length * rules.unit(way)
 
-    def _follow_goal(self, pose, near, perception, side) -> np.ndarray:
+    def _follow_goal(self, scene: Scene, side) -> np.ndarray:
         """Vortex wall following. The wall (on the far side of the way round, i.e. on the
         right when passing obstacles on their left) is held at follow_distance: Eq 47 maps
         the seen wall to a guidance segment through that offset point; the goal is the
         segment's point furthest along the heading. If that segment is not clear, sweep from
         the wall side for the first clear direction (boundary following)."""
         c = self.config
-        pos, psi = pose[:2], pose[2]
+        pos, psi, near, pose = scene.pos, scene.pose[2], scene.near, scene.pose
         wall_side = -side
         width = self.auv.safety_distance + c.clear_margin
-        walls = [o for o in perception.obstacles
+        walls = [o for o in scene.perception.obstacles
                  if wall_side * rules.bearing_of(o.nearest.point, pose) >= 0.0]
         if walls:
             wall = min(walls, key=lambda o: o.nearest.distance)
@@ -385,29 +469,30 @@ class PgoaPlanner:
             segment = rules.mapped_guidance_segment(wall.boundary, anchor, p_v)
             ahead = (segment - pos) @ rules.unit(psi)
             goal = segment[int(np.argmax(ahead))]
-            if ahead.max() > 10.0 and rules.segment_clearance(near, pos, goal) >= width:
+            if ahead.max() > c.follow_min_ahead and rules.segment_clearance(near, pos, goal) >= width:
                 return goal
         length = c.follow_distance + width
-        for k in range(0, 37):   # from the wall side round to the other side, 5 deg steps
-            angle = psi + wall_side * math.radians(90.0 - 5.0 * k)
+        steps = int(round(180.0 / c.follow_sweep_deg))
+        for k in range(0, steps + 1):   # from the wall side round to the other side
+            angle = psi + wall_side * math.radians(90.0 - c.follow_sweep_deg * k)
             end = pos + length * rules.unit(angle)
             if rules.segment_clearance(near, pos, end) >= width:
                 return end
         return pos + length * rules.unit(psi - wall_side * math.pi / 2)
 
-    def _breadcrumb(self, pos, mem: PgoaMemory) -> tuple[np.ndarray, int]:
+    def _breadcrumb(self, pos, track: TrackMemory, trap: TrapState) -> tuple[np.ndarray, int]:
         """Escape: the remembered position, walking back along D, at least follow_distance away."""
-        track = mem.track.positions
-        index = min(mem.escape_index, len(track) - 1)
-        while index > mem.entry_index and np.hypot(*(track[index] - pos)) < self.config.follow_distance:
+        positions = track.positions
+        index = min(trap.escape_index, len(positions) - 1)
+        while index > trap.entry_index and np.hypot(*(positions[index] - pos)) < self.config.follow_distance:
             index -= 1
-        return track[index], index
+        return positions[index], index
 
     # -- the predictive program and the fallbacks ---------------------------------------------
     def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs) -> PlanResult:
         c, a = self.config, self.auv
         pos, psi = pose[:2], pose[2]
-        speed_plan = max(u, 0.5)
+        speed_plan = max(u, c.min_plan_speed)
         bound = a.max_heading_rate(min(speed_plan, a.avoidance_speed))
         dist = np.hypot(*(near - pos).T) if len(near) else np.zeros(0)
         current = float(dist.min()) if len(near) else math.inf
@@ -418,17 +503,18 @@ class PgoaPlanner:
         inputs = program.ProgramInput(
             position=pos, psi=psi, speed=speed_plan, step_s=c.step_s, goal=np.asarray(decision.goal, float),
             obstacles=near, rate_bound=bound, weights=self.weights,
-            min_distance=max(0.0, min(a.safety_distance, current - 1.0, decision.min_distance)),
+            min_distance=max(0.0, min(a.safety_distance, current - c.clearance_relax, decision.min_distance)),
             first_turn=first_turn, first_turn_side=decision.side)
-        if (c.reuse_plan_s > 0 and mem.rates is not None and mem.solve_goal is not None
-                and t - mem.solve_time < c.reuse_plan_s - 1e-6
-                and np.hypot(*(inputs.goal - mem.solve_goal)) < 10.0
-                and program.clearance(mem.rates, inputs) >= inputs.min_distance):
-            return PlanResult(mem.guidance, mem, status=REUSED, env_type=decision.env, n_obstacles=n_obs)
+        cache = mem.cache
+        if (c.reuse_plan_s > 0 and cache.rates is not None and cache.solve_goal is not None
+                and t - cache.solve_time < c.reuse_plan_s - 1e-6
+                and np.hypot(*(inputs.goal - cache.solve_goal)) < c.reuse_goal_tolerance
+                and program.clearance(cache.rates, inputs) >= inputs.min_distance):
+            return PlanResult(cache.guidance, mem, status=REUSED, env_type=decision.env, n_obstacles=n_obs)
         n = c.horizon_steps
         guesses = [np.zeros(n), np.full(n, bound), np.full(n, -bound)]
-        if mem.rates is not None and len(mem.rates) == n:
-            guesses.insert(0, np.asarray(mem.rates))
+        if cache.rates is not None and len(cache.rates) == n:
+            guesses.insert(0, np.asarray(cache.rates))
         try:
             result = program.solve(inputs, guesses, solver=c.solver, max_iterations=c.max_iterations)
         except (RuntimeError, ValueError):   # a solver that throws is a failure, not a crash
@@ -436,8 +522,7 @@ class PgoaPlanner:
         if result is not None and result.status < 2:
             ro = rollout(result.rates, pos, psi, speed_plan, c.step_s)
             g = self._follow_rates(pos, psi, speed_plan, result.rates, ro.points, decision.goal, bound)
-            mem = dc.replace(mem, rates=result.rates, guidance=g, guidance_time=t, solve_time=t,
-                             solve_goal=inputs.goal)
+            mem = dc.replace(mem, cache=SolveCache(result.rates, g, t, t, inputs.goal))
             return PlanResult(g, mem, status=result.status, env_type=decision.env, n_obstacles=n_obs,
                               predicted=ro.points)
         return self._fallback(t, pose, speed_plan, bound, near, inputs, decision, mem, n_obs)
@@ -450,31 +535,37 @@ class PgoaPlanner:
         pos, psi = pose[:2], pose[2]
         needed = inputs.min_distance - program.FEASIBILITY_TOLERANCE
         failed = dict(status=2, env_type=decision.env, n_obstacles=n_obs)
-        if (mem.guidance is not None and mem.rates is not None and t - mem.guidance_time <= c.previous_plan_max_age_s
-                and program.clearance(mem.rates, inputs) >= needed):
-            return PlanResult(mem.guidance, mem, fallback=Fallback.PREVIOUS_PLAN, **failed)
+        cache = mem.cache
+        if (cache.guidance is not None and cache.rates is not None
+                and t - cache.guidance_time <= c.previous_plan_max_age_s
+                and program.clearance(cache.rates, inputs) >= needed):
+            return PlanResult(cache.guidance, mem, fallback=Fallback.PREVIOUS_PLAN, **failed)
         goal = decision.goal
         if (goal is not None and np.all(np.isfinite(goal))
                 and rules.segment_clearance(near, pos, goal) >= a.safety_distance):
             g = guidance_vector.point(goal, pos, a.avoidance_speed)
-            return PlanResult(g, dc.replace(mem, rates=None, guidance=g, guidance_time=t),
-                              fallback=Fallback.RULE_POINT, **failed)
-        turns = np.linspace(-bound, bound, 9)
+            return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
+        turns = np.linspace(-bound, bound, c.emergency_turns)
         n = c.horizon_steps
         margins = [program.clearance(np.full(n, r), inputs) for r in turns]
         best = float(turns[int(np.argmax(margins))])
         ro = rollout(np.full(n, best), pos, psi, speed, c.step_s)
         g = self._follow_rates(pos, psi, speed, np.full(n, best), ro.points,
                                goal if goal is not None and np.all(np.isfinite(goal)) else ro.points[-1], bound)
-        return PlanResult(g, dc.replace(mem, rates=None, guidance=g, guidance_time=t),
-                          fallback=Fallback.EMERGENCY_TURN, predicted=ro.points, **failed)
+        return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,
+                          predicted=ro.points, **failed)
+
+    @staticmethod
+    def _unsolved(mem: PgoaMemory, guidance: np.ndarray, t: float) -> PgoaMemory:
+        """The memory after a plan that solved nothing: its guidance, and no rates to reuse."""
+        return dc.replace(mem, cache=dc.replace(mem.cache, rates=None, guidance=guidance, guidance_time=t))
 
     def _follow_rates(self, pos, psi, speed, rates, points, goal, bound) -> np.ndarray:
         """Step 7 (Eq 45-46): a real first turn is followed as an arc of radius u / |r_0| about
         its centre; a nearly straight one as LOS to the second predicted point (step 6)."""
         r0 = float(rates[0])
         speed_cmd = self.auv.avoidance_speed
-        if abs(r0) >= 0.25 * bound:
+        if abs(r0) >= self.config.arc_min_rate_fraction * bound:
             radius = speed / abs(r0)
             side = 1 if r0 > 0 else -1
             centre = np.asarray(pos) + radius * rules.unit(psi + side * math.pi / 2)
