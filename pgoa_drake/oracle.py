@@ -32,8 +32,10 @@ Definitions (chosen so that the result is a lower bound and exactly hand-computa
   once per waypoint, seeded with the costs of the previous region's candidates (a layered
   graph), so the regions are visited in order and the choice of the point in each region
   is globally optimal over the candidates.
-- **World bounds are ignored** (the path may leave the world only where no obstacle-free
-  way exists inside it, which does not happen on the paper maps).
+- **World bounds.** The AUV may not leave the world, so :func:`scenario_oracle` adds four
+  frame obstacles just outside it (D_s beyond each bound: inflated, they stop the path at
+  the bound). A path that stays inside the world is unchanged by them; on the paper maps
+  none comes near a bound. :func:`shortest_path` itself knows no bounds.
 
 A start (or a whole goal region) inside the inflated obstacles raises ``ValueError`` with
 a one-line message (e.g. ``start (10, 0) is 12.0 m from obstacle 0, inside D_s = 25 m``); so
@@ -396,12 +398,25 @@ def scenario_goals(scenario) -> list[Goal]:
     return out
 
 
+def world_frame(bounds, safety_distance: float, thickness: float = 100.0) -> list[Polygon]:
+    """Four rectangles `safety_distance` outside `bounds` (xmin, ymin, xmax, ymax): inflated by
+    it, they reach exactly to the bounds, so a D_s-clear path through them stays inside."""
+    xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+    d, t = safety_distance, thickness
+    return [shapely.box(xmin - d - t, ymin - d - t, xmin - d, ymax + d + t),
+            shapely.box(xmax + d, ymin - d - t, xmax + d + t, ymax + d + t),
+            shapely.box(xmin - d, ymin - d - t, xmax + d, ymin - d),
+            shapely.box(xmin - d, ymax + d, xmax + d, ymax + d + t)]
+
+
 def scenario_oracle(scenario, polygons=None) -> OraclePath:
-    """The oracle path of a *resolved* scenario (its true polygons unless given)."""
+    """The oracle path of a *resolved* scenario (its true polygons unless given), inside
+    its world's bounds."""
     if polygons is None:
         from pgoa_drake.scenario import obstacle_polygon
         polygons = [obstacle_polygon(o) for o in scenario.obstacles]
-    return shortest_path(polygons, scenario.start.position, scenario_goals(scenario),
+    frame = world_frame(scenario.world.bounds, scenario.auv.safety_distance)
+    return shortest_path(list(polygons) + frame, scenario.start.position, scenario_goals(scenario),
                          scenario.auv.safety_distance)
 
 
