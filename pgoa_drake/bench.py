@@ -19,7 +19,10 @@ pydrake objects. Start Dask workers with ``dask worker ADDRESS --lifetime 30m
 
 Seeds: for ``simple`` and ``dense`` the seed regenerates the random obstacles and the
 sonar noise. For ``vortex`` it also perturbs the layout (:func:`vortex_variant`); seed 0
-is the paper's layout, every seed >= 1 (seed 1 included) is a perturbed variant.
+is the paper's layout, every seed >= 1 (seed 1 included) is a perturbed variant. For a
+generated family (``u_trap``, ``c_trap``, ``spiral``, ``long_wall``, ``gap_barrier``,
+``cluttered``: :mod:`pgoa_drake.scenario_families`) the seed draws the whole map. Seeds
+1-100 are for tuning, 1001-1300 for reporting (docs/results.md).
 """
 
 from __future__ import annotations
@@ -41,6 +44,16 @@ import numpy as np
 
 KINDS = {"simple": "paper_simple_convex.yaml", "dense": "paper_dense_convex.yaml",
          "vortex": "paper_vortex.yaml"}
+"""The paper's kinds, each a scenario file of the scenarios directory. The generated
+families of :mod:`pgoa_drake.scenario_families` (``u_trap``, ``c_trap``, ...) are kinds too:
+:func:`all_kinds`."""
+
+
+def all_kinds() -> list[str]:
+    """Every kind the bench runs: the paper's three, then the generated families."""
+    from pgoa_drake.scenario_families import FAMILIES
+
+    return list(KINDS) + list(FAMILIES)
 EPISODES_PER_WORKER = 10
 """Default episodes a local worker runs before it is replaced: pydrake never frees a Python
 system, so a worker's memory grows with every episode it runs (DESIGN.md sec 6)."""
@@ -123,11 +136,12 @@ def scenarios_dir(given: str | None = None) -> Path:
     raise BenchError("scenarios/: not found in the current directory; pass --scenarios DIR")
 
 
-def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory: Path,
+def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory: Path | None,
               duration: float | None = None,
               wall_limit_s: float | None = EPISODE_WALL_LIMIT_S) -> list[tuple]:
     """One picklable tuple (kind, planner, seed, path, yaml_text, duration, wall_limit_s)
-    per episode (wall_limit_s None: no limit).
+    per episode (wall_limit_s None: no limit; path and yaml_text None for a generated
+    family, whose map the worker generates from the seed).
 
     Each scenario file is read and validated here, once, so a bad file fails the whole
     bench with one message instead of every episode.
@@ -138,9 +152,14 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
         raise BenchError(f"--duration: must be > 0, got {duration}")
     if wall_limit_s is not None and not wall_limit_s > 0:
         raise BenchError(f"--episode-timeout: must be > 0, got {wall_limit_s}")
-    texts = {}
+    texts, paths = {}, {}
     for kind in kinds:
-        path = directory / KINDS[kind]
+        if kind not in KINDS:   # a generated family
+            texts[kind] = paths[kind] = None
+            continue
+        if directory is None:
+            raise BenchError(f"--kinds {kind}: needs the scenarios directory")
+        path = paths[kind] = directory / KINDS[kind]
         try:
             texts[kind] = path.read_text()
         except OSError as e:
@@ -148,7 +167,7 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
         parse_scenario(texts[kind], str(path))  # ScenarioError names file and field
     # Seed-major order: every stretch of the run mixes kinds and planners alike, so the
     # time-left estimate holds from the start (results are sorted afterwards).
-    return [(k, p, s, str(directory / KINDS[k]), texts[k], duration, wall_limit_s)
+    return [(k, p, s, None if paths[k] is None else str(paths[k]), texts[k], duration, wall_limit_s)
             for s in seeds for k in kinds for p in planners]
 
 
@@ -248,8 +267,13 @@ def run_job(job: tuple) -> dict:
         from pgoa_drake.scenario import parse_scenario, with_overrides
         from pgoa_drake.simulation import run_episode
 
-        scenario = with_overrides(parse_scenario(text, path), seed=seed, planner=planner,
-                                  duration=duration)
+        if text is None:
+            from pgoa_drake.scenario_families import generate
+
+            scenario = with_overrides(generate(kind, seed), planner=planner, duration=duration)
+        else:
+            scenario = with_overrides(parse_scenario(text, path), seed=seed, planner=planner,
+                                      duration=duration)
         if kind == "vortex":
             scenario = vortex_variant(scenario, seed)
         with _wall_limit(wall_limit_s):
@@ -630,8 +654,8 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
     if episodes_per_worker < 1:
         raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     progress = sys.stderr if progress else None
-    jobs = make_jobs(list(kinds), list(planners), list(seeds), scenarios_dir(scenarios), duration,
-                     wall_limit_s)
+    directory = scenarios_dir(scenarios) if any(k in KINDS for k in kinds) else None
+    jobs = make_jobs(list(kinds), list(planners), list(seeds), directory, duration, wall_limit_s)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)  # an unwritable --out fails before the runs
     earlier = earlier_rows(out) if resume else {}

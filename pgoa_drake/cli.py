@@ -54,7 +54,9 @@ def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="pgoa", description="PGOA AUV obstacle avoidance on Drake")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="simulate one episode of a scenario")
-    run.add_argument("scenario", help="scenario YAML file")
+    run.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
+    run.add_argument("--kind", metavar="FAMILY", help="a generated scenario family instead of a file "
+                     "(u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered); --seed picks the map")
     run.add_argument("--planner", help="planner name, overriding the scenario's")
     run.add_argument("--seed", type=int, help="seed for random obstacles and sonar noise")
     run.add_argument("--duration", type=float, help="simulated time limit [s], overriding the scenario's")
@@ -62,11 +64,15 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--log", metavar="PATH.csv", help="write the logged trajectory as CSV")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     sc = sub.add_parser("scenario", help="print the resolved scenario (random obstacles written out)")
-    sc.add_argument("scenario", help="scenario YAML file")
-    sc.add_argument("--seed", type=int, help="seed for random obstacles")
+    sc.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
+    sc.add_argument("--kind", metavar="FAMILY", help="a generated scenario family instead of a file; "
+                    "--seed picks the map (default 1)")
+    sc.add_argument("--seed", type=int, help="seed for random obstacles (a family's map)")
     sub.add_parser("planners", help="list the available planners")
     b = sub.add_parser("bench", help="run many episodes (kinds x planners x seeds) and summarise them")
-    b.add_argument("--kinds", default="simple,dense,vortex", help="comma list of simple, dense, vortex")
+    b.add_argument("--kinds", default="simple,dense,vortex",
+                   help="comma list of simple, dense, vortex and the generated families u_trap, c_trap, "
+                   "spiral, long_wall, gap_barrier, cluttered")
     b.add_argument("--planners", default="pgoa,apf,pso,dwa", help="comma list of planner names")
     b.add_argument("--seeds", default="1-100", help="seeds, e.g. 1-100 or 1,3,5-7")
     b.add_argument("--workers", type=int, help="local worker processes (default: the CPU count)")
@@ -120,11 +126,33 @@ def _print_summary(m: dict) -> None:
         print(f"  {'oracle_error':22s} {m['oracle_error']}")
 
 
+def _load(args, planner: str | None = None):
+    """The scenario of ``pgoa run`` / ``pgoa scenario``: the file, or the family map of --kind."""
+    from pgoa_drake.scenario import ScenarioError, load_scenario, with_overrides
+
+    source = f"pgoa {args.command}"
+    if (args.scenario is None) == (args.kind is None):
+        raise ScenarioError("", "give a scenario file or --kind FAMILY (one of them)", source)
+    if args.scenario is not None:
+        return load_scenario(args.scenario, seed=args.seed, planner=planner)
+    from pgoa_drake.scenario_families import FAMILIES, generate
+
+    if args.kind not in FAMILIES:
+        raise ScenarioError("--kind", f"unknown family '{args.kind}' (known: {', '.join(FAMILIES)})", source)
+    seed = 1 if args.seed is None else args.seed
+    if not 0 <= seed < 2**63:
+        raise ScenarioError("--seed", f"must be in [0, 2**63 - 1], got {seed}", source)
+    try:
+        return with_overrides(generate(args.kind, seed), planner=planner)
+    except ScenarioError as e:
+        raise e.with_source(source) from None
+
+
 def _cmd_run(args) -> int:
-    from pgoa_drake.scenario import load_scenario, with_overrides
+    from pgoa_drake.scenario import with_overrides
     from pgoa_drake.simulation import run_episode
 
-    scenario = load_scenario(args.scenario, seed=args.seed, planner=args.planner)
+    scenario = _load(args, planner=args.planner)
     if args.duration is not None:
         scenario = with_overrides(scenario, duration=args.duration)
     episode = run_episode(scenario)
@@ -144,9 +172,9 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_scenario(args) -> int:
-    from pgoa_drake.scenario import dump_scenario, load_scenario, resolve_scenario
+    from pgoa_drake.scenario import dump_scenario, resolve_scenario
 
-    scenario = resolve_scenario(load_scenario(args.scenario, seed=args.seed))
+    scenario = resolve_scenario(_load(args))
     sys.stdout.write(dump_scenario(scenario))
     return 0
 
@@ -164,11 +192,12 @@ def _bench_inputs(args):
     from pgoa_drake import bench
     from pgoa_drake.planners import PLANNERS
 
-    kinds = bench.parse_list(args.kinds, bench.KINDS, "--kinds")
+    kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     planners = bench.parse_list(args.planners, PLANNERS, "--planners")
     if args.duration is not None and not args.duration > 0:
         raise bench.BenchError(f"--duration: must be > 0, got {args.duration}")
-    return kinds, planners, bench.scenarios_dir(args.scenarios)
+    paper = any(k in bench.KINDS for k in kinds)
+    return kinds, planners, bench.scenarios_dir(args.scenarios) if paper else None
 
 
 def _cmd_bench(args) -> int:

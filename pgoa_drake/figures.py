@@ -27,12 +27,16 @@ def run_episodes(kinds, planners, seed: int, duration: float | None, directory: 
     """(kind, planner) -> Episode, run in this process (a few episodes: no pool needed)."""
     from pgoa_drake.bench import KINDS
     from pgoa_drake.scenario import load_scenario, with_overrides
+    from pgoa_drake.scenario_families import generate
     from pgoa_drake.simulation import run_episode
 
     episodes = {}
     for kind in kinds:
         for planner in planners:
-            scenario = load_scenario(directory / KINDS[kind], seed=seed, planner=planner)
+            if kind in KINDS:
+                scenario = load_scenario(directory / KINDS[kind], seed=seed, planner=planner)
+            else:
+                scenario = with_overrides(generate(kind, seed), planner=planner)
             if duration is not None:
                 scenario = with_overrides(scenario, duration=duration)
             episodes[kind, planner] = run_episode(scenario)
@@ -142,7 +146,7 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
     """Run the episodes and write the figures, costs.csv and README.md; returns the paths.
     With `bench_dir` (a ``pgoa bench --out`` directory) also ``fig_cost_bench.png`` from
     its summary.csv."""
-    from pgoa_drake.bench import BenchError, read_table, scenarios_dir
+    from pgoa_drake.bench import KINDS, BenchError, read_table, scenarios_dir
 
     summary = None
     if bench_dir is not None:   # read before the episodes run: a bad directory fails at once
@@ -156,7 +160,8 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     kinds, planners = list(kinds), list(planners)
-    episodes = run_episodes(kinds, planners, seed, duration, scenarios_dir(scenarios))
+    directory = scenarios_dir(scenarios) if any(k in KINDS for k in kinds) else None
+    episodes = run_episodes(kinds, planners, seed, duration, directory)
     written = []
     readme = ["# PGOA, APF and PSO in the paper's scenarios", "",
               f"`pgoa figures --seed {seed}`" + (f" `--duration {duration:g}`" if duration else "")

@@ -170,10 +170,12 @@ def test_directory_as_scenario(tmp_path, capsys):
                                   ["bogus", str(SIMPLE)], ["run", str(SIMPLE), "--duration", "x"]],
                          ids=["seed_not_int", "no_file", "unknown_command", "duration_not_float"])
 def test_usage_errors_one_line(argv, capsys):
-    with pytest.raises(SystemExit) as e:
-        main(argv)
+    try:
+        code = main(argv)
+    except SystemExit as e:      # argparse's own errors
+        code = e.code
     out, err = capsys.readouterr()
-    assert e.value.code == 2
+    assert code == 2 and out == ""
     assert err.startswith("error: ") and len(err.splitlines()) == 1 and "Traceback" not in err
 
 

@@ -1,0 +1,341 @@
+"""Seeded families of trap and clutter scenarios, beyond the paper's three maps.
+
+``generate(kind, seed)`` returns a validated :class:`~pgoa_drake.scenario.Scenario` with
+every obstacle written out (no YAML file needed); the same (kind, seed) gives the same map
+on every machine. ``pgoa scenario --kind NAME --seed N`` prints one as YAML and
+``pgoa bench --kinds NAME,...`` runs them. Every map is checked before it is returned:
+start and targets keep ``clearance`` (D_s + 10 m) from every obstacle, and the known-map
+oracle (:mod:`pgoa_drake.oracle`) finds a D_s-clear route through the whole mission; a draw
+that fails is redrawn from the same generator.
+
+Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
+
+- ``u_trap``: a U of depth 200-600 m and inner width 150-500 m in any orientation, the
+  start 250-500 m in front of its mouth (up to 45 deg off its axis), the target behind its base (70 %) or
+  inside it near the base (30 %).
+- ``c_trap``: a ring wall of radius 150-300 m open over 40-90 deg, the mouth facing any
+  way; a ``detect`` target at its centre, then a next target anywhere, often behind the wall.
+- ``spiral``: an Archimedean spiral (the paper's vortex) of either handedness with the
+  mouth facing any way, 1.1-1.8 turns; a ``detect`` target at its centre, then a next
+  target anywhere.
+- ``long_wall``: a wall of 600-1500 m across the route, slightly bent, with none, one or two
+  gaps of 80-150 m.
+- ``gap_barrier``: a barrier across the whole world with one gap of 80-150 m, 200-700 m off
+  the straight line.
+- ``cluttered``: a band across the world of hundreds of posts 5-15 m across, placed by a
+  cellular automaton on a 40 m lattice (the method of the BARN mobile-robot benchmark,
+  scaled by about 100): neighbouring posts are closer than 2 D_s, so runs of them are
+  walls, and the free runs between them are corridors, 70-110 m bottlenecks and dead ends.
+
+Every family also gets 0-5 random convex obstacles (radius 30-80 m) scattered about the
+route, kept ``min_gap`` from the structure (about a third of the maps get none).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+from typing import Callable
+
+import numpy as np
+import shapely
+
+from pgoa_drake import world_gen
+from pgoa_drake.scenario import (PolygonObstacle, Scenario, ScenarioError, StartConfig, VortexObstacle,
+                                 WallObstacle, Waypoint, WorldConfig, obstacle_polygon, validate_scenario)
+
+WORLD = (0.0, 0.0, 2000.0, 2000.0)
+WALL_THICKNESS = 10.0
+DURATION_S = 2400.0
+"""Simulated time limit of a family episode [s]: 4800 m at the avoidance speed, 2.4 times
+the longest straight route here."""
+MAX_DRAWS = 50
+
+
+class FamilyError(ValueError):
+    """No valid map in MAX_DRAWS draws (should not happen for the families here)."""
+
+
+@dc.dataclass(frozen=True)
+class Layout:
+    """One draw of a family: obstacles, start and mission, before the clutter and checks."""
+
+    obstacles: list
+    start: tuple[float, float]
+    psi_deg: float
+    mission: list[Waypoint]
+
+
+def _rot(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def _place(points, angle: float, origin) -> np.ndarray:
+    """Rotate `points` (K, 2) by `angle` about the origin, then move them to `origin`."""
+    return np.asarray(points, float) @ _rot(angle).T + np.asarray(origin, float)
+
+
+def _heading_to(start, target) -> float:
+    return math.degrees(math.atan2(target[1] - start[1], target[0] - start[0]))
+
+
+def _inside(p, margin: float = 60.0) -> bool:
+    return WORLD[0] + margin <= p[0] <= WORLD[2] - margin and WORLD[1] + margin <= p[1] <= WORLD[3] - margin
+
+
+def _xy(p) -> tuple[float, float]:
+    return (round(float(p[0]), 3), round(float(p[1]), 3))
+
+
+def _wall(points) -> WallObstacle:
+    return WallObstacle(points=[list(_xy(p)) for p in points], thickness=WALL_THICKNESS)
+
+
+# -- the families ---------------------------------------------------------------------------------
+def u_trap(rng: np.random.Generator) -> Layout:
+    depth, width = rng.uniform(200.0, 600.0), rng.uniform(150.0, 500.0)
+    # In the U's own frame the base runs along x = 0 and the arms to x = depth (the mouth).
+    half = 0.5 * (width + WALL_THICKNESS)
+    frame = np.array([[depth, half], [0.0, half], [0.0, -half], [depth, -half]])
+    angle = rng.uniform(0.0, 2.0 * math.pi)
+    centre = np.array([1000.0, 1000.0]) + rng.uniform(-150.0, 150.0, 2)
+    shift = np.array([0.5 * depth, 0.0])
+    wall = _place(frame - shift, angle, centre)
+    if rng.uniform() < 0.7:   # behind the base
+        target_frame = np.array([-rng.uniform(150.0, 350.0), rng.uniform(-0.3, 0.3) * width])
+    else:                     # inside, near the base
+        target_frame = np.array([rng.uniform(60.0, min(150.0, 0.5 * depth)), rng.uniform(-0.25, 0.25) * width])
+    # The start in front of the mouth, 250-500 m beyond it, off the U's axis by up to 45 deg.
+    bearing = rng.uniform(-math.radians(45.0), math.radians(45.0))
+    reach = depth + rng.uniform(250.0, 500.0)
+    start_frame = np.array([reach * math.cos(bearing), reach * math.sin(bearing)])
+    target, start = _place([target_frame - shift], angle, centre)[0], _place([start_frame - shift], angle, centre)[0]
+    return Layout([_wall(wall)], _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
+
+
+def _next_target(rng: np.random.Generator, centre, radius: float, behind) -> np.ndarray:
+    """A second target 400-900 m from `centre`: behind the wall (opposite `behind`) half the
+    time, else anywhere; inside the world."""
+    for _ in range(200):
+        if rng.uniform() < 0.5:
+            direction = behind + rng.uniform(-0.6, 0.6)
+        else:
+            direction = rng.uniform(0.0, 2.0 * math.pi)
+        p = np.asarray(centre) + rng.uniform(radius + 250.0, radius + 700.0) * np.array(
+            [math.cos(direction), math.sin(direction)])
+        if _inside(p):
+            return p
+    return np.asarray(centre) + np.array([radius + 250.0, 0.0])
+
+
+def _start_near(rng: np.random.Generator, centre, radius: float) -> np.ndarray:
+    for _ in range(200):
+        direction = rng.uniform(0.0, 2.0 * math.pi)
+        p = np.asarray(centre) + rng.uniform(radius + 150.0, radius + 450.0) * np.array(
+            [math.cos(direction), math.sin(direction)])
+        if _inside(p):
+            return p
+    return np.asarray(centre) - np.array([radius + 150.0, 0.0])
+
+
+def c_trap(rng: np.random.Generator) -> Layout:
+    radius = rng.uniform(150.0, 300.0)
+    mouth = math.radians(rng.uniform(40.0, 90.0))
+    facing = rng.uniform(0.0, 2.0 * math.pi)
+    centre = np.array([1000.0, 1000.0]) + rng.uniform(-200.0, 200.0, 2)
+    theta = np.linspace(facing + 0.5 * mouth, facing + 2.0 * math.pi - 0.5 * mouth,
+                        max(12, int(math.degrees(2 * math.pi - mouth) / 6.0)))
+    ring = centre + radius * np.column_stack([np.cos(theta), np.sin(theta)])
+    start = _start_near(rng, centre, radius)
+    after = _next_target(rng, centre, radius, facing + math.pi)
+    mission = [Waypoint(list(_xy(centre)), mode="detect"), Waypoint(list(_xy(after)))]
+    return Layout([_wall(ring)], _xy(start), _heading_to(start, centre), mission)
+
+
+def spiral(rng: np.random.Generator) -> Layout:
+    inner, pitch = rng.uniform(50.0, 80.0), rng.uniform(100.0, 140.0)
+    turns = rng.uniform(1.1, 1.8)
+    mouth_deg = rng.uniform(0.0, 360.0)
+    centre = np.array([1000.0, 1000.0]) + rng.uniform(-200.0, 200.0, 2)
+    vortex = VortexObstacle(centre=list(_xy(centre)), inner_radius=round(inner, 3), pitch=round(pitch, 3),
+                            turns=round(turns, 3), thickness=WALL_THICKNESS, mouth_deg=round(mouth_deg, 3),
+                            clockwise=bool(rng.uniform() < 0.5))
+    outer = inner + pitch * turns
+    start = _start_near(rng, centre, outer)
+    after = _next_target(rng, centre, outer, math.radians(mouth_deg) + math.pi)
+    mission = [Waypoint(list(_xy(centre)), mode="detect"), Waypoint(list(_xy(after)))]
+    return Layout([vortex], _xy(start), _heading_to(start, centre), mission)
+
+
+def _route_frame(rng: np.random.Generator, length: float):
+    """A start and target `length` apart across the world's middle, in any direction:
+    (start, target, unit along, unit across)."""
+    angle = rng.uniform(0.0, 2.0 * math.pi)
+    along = np.array([math.cos(angle), math.sin(angle)])
+    across = np.array([-along[1], along[0]])
+    mid = np.array([1000.0, 1000.0]) + rng.uniform(-100.0, 100.0, 2)
+    return mid - 0.5 * length * along, mid + 0.5 * length * along, along, across
+
+
+def long_wall(rng: np.random.Generator) -> Layout:
+    start, target, along, across = _route_frame(rng, rng.uniform(1300.0, 1700.0))
+    length = rng.uniform(600.0, 1500.0)
+    crossing = rng.uniform(-0.4, 0.4) * length       # where the route meets the wall, from its middle
+    at = start + rng.uniform(0.4, 0.6) * (target - start)
+    bend = rng.uniform(-0.15, 0.15) * length         # the wall's middle pushed along the route
+    s = np.array([-0.5, 0.0, 0.5]) * length - crossing
+    line = at + s[:, None] * across + np.array([0.0, bend, 0.0])[:, None] * along
+    dense = np.concatenate([np.linspace(line[0], line[1], 8, endpoint=False), np.linspace(line[1], line[2], 9)])
+    n_gaps = int(rng.choice([0, 1, 2], p=[0.4, 0.35, 0.25]))
+    walls = _split_with_gaps(rng, dense, n_gaps)
+    return Layout(walls, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
+
+
+def _split_with_gaps(rng: np.random.Generator, line: np.ndarray, n_gaps: int, centres=None) -> list:
+    """The polyline `line` as walls, with `n_gaps` gaps of 80-150 m cut out (at the given
+    arc-length `centres`, else at random ones at least 150 m from the ends)."""
+    seg = np.hypot(*np.diff(line, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    total = float(s[-1])
+    if centres is None:
+        centres = sorted(rng.uniform(150.0, total - 150.0, n_gaps))
+    cuts = []
+    for c in centres:
+        w = rng.uniform(80.0, 150.0) + WALL_THICKNESS
+        cuts.append((c - 0.5 * w, c + 0.5 * w))
+    pieces, lo = [], 0.0
+    for a, b in sorted(cuts) + [(total, total)]:
+        if a - lo > 20.0:
+            grid = np.concatenate([[lo], s[(s > lo) & (s < a)], [a]])
+            pieces.append(_wall(np.column_stack([np.interp(grid, s, line[:, 0]), np.interp(grid, s, line[:, 1])])))
+        lo = max(lo, b)
+    return pieces
+
+
+def gap_barrier(rng: np.random.Generator) -> Layout:
+    vertical = rng.uniform() < 0.5
+    flip = rng.uniform() < 0.5
+    y = rng.uniform(850.0, 1150.0)
+    tilt = rng.uniform(-120.0, 120.0)
+    line = np.array([[WORLD[0], y - tilt], [WORLD[2], y + tilt]])
+    xs = rng.uniform(600.0, 1400.0)
+    start, target = np.array([xs, 200.0]), np.array([xs + rng.uniform(-300.0, 300.0), 1800.0])
+    # The straight line meets the barrier near x = xs; the gap is 200-700 m to one side.
+    offset = rng.choice([-1.0, 1.0]) * rng.uniform(200.0, 700.0)
+    gap_x = float(np.clip(xs + offset, 150.0, 1850.0))
+    total = float(np.hypot(*(line[1] - line[0])))
+    walls = _split_with_gaps(rng, line, 1, centres=[gap_x / (WORLD[2] - WORLD[0]) * total])
+
+    def orient(p):
+        p = np.asarray(p, float)
+        q = p[::-1] if vertical else p
+        return np.array([q[0], 2000.0 - q[1]]) if flip else q
+
+    walls = [_wall([orient(p) for p in w.points]) for w in walls]
+    start, target = orient(start), orient(target)
+    return Layout(walls, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
+
+
+def cluttered(rng: np.random.Generator) -> Layout:
+    lattice = 40.0
+    nx, ny = 50, 25                          # a 2000 m x 1000 m band across the world
+    occupied = rng.uniform(size=(nx, ny)) < 0.45
+    for _ in range(2):                       # cellular automaton smoothing (the 4-5 cave rule)
+        padded = np.pad(occupied, 1)
+        neighbours = sum(np.roll(np.roll(padded, i, 0), j, 1) for i in (-1, 0, 1) for j in (-1, 0, 1)
+                         if (i, j) != (0, 0))[1:-1, 1:-1]
+        occupied = (neighbours >= 5) | (occupied & (neighbours >= 4))
+    y0 = rng.uniform(450.0, 550.0)
+    posts = []
+    for i, j in zip(*np.nonzero(occupied)):
+        centre = np.array([(i + 0.5) * lattice, y0 + (j + 0.5) * lattice]) + rng.uniform(-4.0, 4.0, 2)
+        radius = 0.5 * rng.uniform(5.0, 15.0)
+        posts.append(PolygonObstacle(vertices=np.round(
+            world_gen.random_convex_polygon(rng, centre, radius, 8), 3).tolist()))
+    xs = rng.uniform(300.0, 1700.0, 2)
+    start, target = np.array([xs[0], rng.uniform(150.0, 300.0)]), np.array([xs[1], rng.uniform(1700.0, 1850.0)])
+    if rng.uniform() < 0.5:
+        start, target = target, start
+    return Layout(posts, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
+
+
+FAMILIES: dict[str, Callable[[np.random.Generator], Layout]] = {
+    "u_trap": u_trap, "c_trap": c_trap, "spiral": spiral, "long_wall": long_wall,
+    "gap_barrier": gap_barrier, "cluttered": cluttered,
+}
+"""Family name -> its generator."""
+CLUTTER_COUNTS = (0, 0, 1, 2, 3, 5)
+"""How many random convex obstacles a map gets: one of these, uniformly."""
+
+
+# -- building and checking a map ----------------------------------------------------------------------
+def _with_clutter(rng: np.random.Generator, layout: Layout, clearance: float) -> list:
+    count = int(rng.choice(CLUTTER_COUNTS))
+    if not count:
+        return list(layout.obstacles)
+    existing = [obstacle_polygon(o) for o in layout.obstacles]
+    points = [layout.start] + [tuple(w.position) for w in layout.mission]
+    existing += [shapely.Point(p).buffer(clearance + 60.0) for p in points]
+    target = layout.mission[-1].position
+    for n in range(count, 0, -1):   # fewer if the map has no room for them all
+        try:
+            verts = world_gen.random_convex_field(
+                rng, n, (30.0, 80.0), layout.start, target, WORLD, blocking=0, min_gap=50.0,
+                keep_clear=clearance, spread=500.0, existing=existing, max_attempts=400)
+        except world_gen.GenerationError:
+            continue
+        return list(layout.obstacles) + [PolygonObstacle(vertices=np.round(v, 3).tolist()) for v in verts]
+    return list(layout.obstacles)
+
+
+def check_map(scenario: Scenario, clearance: float) -> str | None:
+    """Why `scenario` is not a valid family map (None if it is): start and targets inside
+    the world and `clearance` from every obstacle, and a D_s-clear route through the
+    mission on the known map."""
+    from pgoa_drake.oracle import scenario_oracle
+
+    polys = [obstacle_polygon(o) for o in scenario.obstacles]
+    union = shapely.union_all(polys) if polys else shapely.Polygon()
+    points = [("start", scenario.start.position)] + [
+        (f"mission[{i}]", w.position) for i, w in enumerate(scenario.mission)]
+    for name, p in points:
+        if not _inside(p, 20.0):
+            return f"{name} {p} is outside the world"
+        if polys and union.distance(shapely.Point(p)) < clearance:
+            return f"{name} {p} is within {clearance:g} m of an obstacle"
+    try:
+        scenario_oracle(scenario, polys)
+    except ValueError as e:
+        return f"no D_s-clear route: {e}"
+    return None
+
+
+def generate(kind: str, seed: int, *, clutter: bool = True) -> Scenario:
+    """The (validated, checked) map of family `kind` for `seed`; the seed also seeds the
+    sonar noise. ValueError for an unknown kind."""
+    if kind not in FAMILIES:
+        raise ValueError(f"unknown scenario family '{kind}' (known: {', '.join(FAMILIES)})")
+    if not 0 <= int(seed) < 2**63:
+        raise ValueError(f"seed must be in [0, 2**63 - 1], got {seed}")
+    rng = np.random.default_rng([int(seed), sum(map(ord, kind))])
+    base = Scenario()
+    clearance = base.auv.safety_distance + 10.0
+    reason = "no draw"
+    for _ in range(MAX_DRAWS):
+        layout = FAMILIES[kind](rng)
+        obstacles = _with_clutter(rng, layout, clearance) if clutter else list(layout.obstacles)
+        scenario = dc.replace(
+            base, name=f"{kind}_{seed}", description=f"scenario family {kind}, seed {seed}", seed=int(seed),
+            duration=DURATION_S, world=WorldConfig(list(WORLD)),
+            start=StartConfig(position=list(layout.start), psi_deg=round(layout.psi_deg, 3)),
+            mission=layout.mission, obstacles=obstacles)
+        try:
+            validate_scenario(scenario)
+        except ScenarioError as e:
+            reason = str(e)
+            continue
+        reason = check_map(scenario, clearance)
+        if reason is None:
+            return scenario
+    raise FamilyError(f"{kind} seed {seed}: no valid map in {MAX_DRAWS} draws (last: {reason})")

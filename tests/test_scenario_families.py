@@ -1,0 +1,87 @@
+"""The generated scenario families: every map valid (start and targets clear of every
+obstacle by more than D_s, a D_s-clear route on the known map), seeded, and reachable from
+the command line and the bench."""
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from pgoa_drake import bench, oracle
+from pgoa_drake.cli import main
+from pgoa_drake.scenario import obstacle_polygon, parse_scenario, validate_scenario
+from pgoa_drake.scenario_families import FAMILIES, generate
+
+SEEDS = {kind: range(1, 9) for kind in FAMILIES} | {"cluttered": range(1, 3)}
+
+
+@pytest.mark.parametrize("kind", list(FAMILIES))
+def test_every_map_is_valid(kind):
+    for seed in SEEDS[kind]:
+        s = generate(kind, seed)
+        validate_scenario(s)
+        polys = [obstacle_polygon(o) for o in s.obstacles]
+        union = shapely.union_all(polys)
+        d_s = s.auv.safety_distance
+        for p in [s.start.position] + [w.position for w in s.mission]:
+            assert union.distance(shapely.Point(p)) >= d_s, (kind, seed, p)
+            assert 0 < p[0] < 2000 and 0 < p[1] < 2000
+        route = oracle.scenario_oracle(s, polys)      # raises if there is no D_s-clear route
+        assert route.length >= math.dist(s.start.position, s.mission[0].position) - s.sonar.range
+        assert union.distance(shapely.LineString(route.points)) >= d_s - 0.5
+
+
+def test_the_families_are_what_they_say():
+    u = generate("u_trap", 1)
+    assert len(u.obstacles) >= 1 and len(u.obstacles[0].points) == 4          # base and two arms
+    for kind in ("c_trap", "spiral"):
+        s = generate(kind, 2)
+        assert [w.mode for w in s.mission] == ["detect", "reach"]
+        wall = obstacle_polygon(s.obstacles[0])
+        assert wall.convex_hull.contains(shapely.Point(s.mission[0].position))   # the target is inside
+    posts = [obstacle_polygon(o).bounds for o in generate("cluttered", 1).obstacles]
+    extents = [max(b[2] - b[0], b[3] - b[1]) for b in posts]
+    assert len(posts) >= 200 and 3.0 <= min(extents) and max(extents) <= 15.0     # hundreds of 5-15 m posts
+    barrier = generate("gap_barrier", 3)
+    walls = [obstacle_polygon(o) for o in barrier.obstacles[:2]]
+    span = shapely.union_all(walls).bounds
+    assert min(span[0], span[1]) <= 0.0 + 1e-6 or max(span[2], span[3]) >= 2000.0 - 1e-6
+
+
+def test_same_seed_same_map_other_seed_other_map():
+    for kind in FAMILIES:
+        if kind == "cluttered":
+            continue
+        assert generate(kind, 5) == generate(kind, 5)
+        assert generate(kind, 5).obstacles != generate(kind, 6).obstacles
+
+
+def test_unknown_family_is_refused():
+    with pytest.raises(ValueError, match="unknown scenario family 'maze'.*u_trap"):
+        generate("maze", 1)
+
+
+def test_scenario_command_writes_a_family_map_that_loads_back(capsys):
+    assert main(["scenario", "--kind", "spiral", "--seed", "4"]) == 0
+    text = capsys.readouterr().out
+    assert parse_scenario(text) == generate("spiral", 4)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["scenario", "--kind", "maze"], "error: pgoa scenario: --kind: unknown family 'maze'"),
+    (["scenario"], "error: pgoa scenario: give a scenario file or --kind FAMILY"),
+    (["run", "scenarios/paper_vortex.yaml", "--kind", "u_trap"], "error: pgoa run: give a scenario file or --kind"),
+    (["bench", "--kinds", "maze", "--out", "x"], "error: --kinds: unknown 'maze'"),
+])
+def test_bad_family_arguments_get_one_line_and_exit_2(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(message) and err.count("\n") == 1
+
+
+def test_bench_runs_a_family_by_name(tmp_path):
+    rows = bench.run_bench(["long_wall"], ["direct"], [1, 2], tmp_path, duration=30.0, progress=False)
+    assert [(r["kind"], r["seed"]) for r in rows] == [("long_wall", 1), ("long_wall", 2)]
+    assert all(r["outcome"] in ("timeout", "collision", "reached") and r["error"] is None for r in rows)
+    assert rows[0]["scenario"] == "long_wall_1" and rows[0]["oracle_length_m"] > 0
