@@ -1,0 +1,179 @@
+"""A route over the remembered map, with unknown water assumed free.
+
+This is the free-space assumption of navigation in unknown terrain (Koenig and Likhachev's
+D* Lite, Stentz's D*): plan the shortest route on what is known, treating what has never
+been seen as open, and replan as the sonar fills the map in. In a finite static world the
+vehicle then always gets out of a trap, whatever its shape: every replan either follows a
+route that stays open or learns a blocked cell, and there are finitely many cells.
+
+:class:`RouteMap` is an occupancy grid over the world's bounds. A cell is blocked once its
+centre has come within ``inflation`` (D_s) of a sonar return; returns are never forgotten
+(obstacles do not move here). :meth:`RouteMap.route` is an 8-connected A* over the free
+cells (python-tcod's libtcod A*, in C: under half a millisecond on a 200 x 200 grid).
+:func:`farthest_visible` picks the farthest point of a route that the vehicle can reach in
+a straight line keeping a clearance from the remembered returns: the guidance point that
+PGOA's predictive program (and the route planner) are given.
+
+Pure numpy and tcod; no Drake.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import functools
+import math
+
+import numpy as np
+
+from pgoa_drake.geometry import segment_clearance
+from pgoa_drake.immutable import Immutable, frozen
+
+DIAGONAL_COST = math.sqrt(2.0)
+
+
+@functools.lru_cache(maxsize=16)
+def _stencil(cell: float, inflation: float) -> np.ndarray:
+    """(K, 2) cell offsets that a point can block: every cell whose centre may be within
+    `inflation` of a point anywhere in the cell (0, 0)."""
+    r = int(math.ceil(inflation / cell)) + 1
+    di, dj = np.meshgrid(np.arange(-r, r + 1), np.arange(-r, r + 1), indexing="ij")
+    # Nearest distance from the cell (0, 0) square to the centre of cell (di, dj).
+    gx = np.maximum(np.abs(di) - 0.5, 0.0) * cell
+    gy = np.maximum(np.abs(dj) - 0.5, 0.0) * cell
+    keep = gx * gx + gy * gy < inflation * inflation
+    return np.column_stack([di[keep], dj[keep]])
+
+
+@dc.dataclass(frozen=True, eq=False)
+class RouteMap(Immutable):
+    """Occupancy grid of the world: blocked cells are within `inflation` of a remembered
+    return; every other cell, seen or not, is free. Cell (i, j) has its centre at
+    (xmin + (i + 0.5) cell, ymin + (j + 0.5) cell)."""
+
+    bounds: tuple[float, float, float, float]
+    """xmin, ymin, xmax, ymax [m]."""
+    cell: float
+    """Side of a cell [m]."""
+    inflation: float
+    """A cell whose centre is within this of a return is blocked [m] (D_s)."""
+    blocked: np.ndarray
+    """(nx, ny) bool, read-only."""
+
+    @staticmethod
+    def empty(bounds, cell: float, inflation: float) -> "RouteMap":
+        xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+        if not (cell > 0 and inflation >= 0 and xmax > xmin and ymax > ymin):
+            raise ValueError(f"route map: need cell > 0, inflation >= 0 and min < max bounds, got "
+                             f"cell {cell}, inflation {inflation}, bounds {bounds}")
+        shape = (max(1, math.ceil((xmax - xmin) / cell)), max(1, math.ceil((ymax - ymin) / cell)))
+        return RouteMap((xmin, ymin, xmax, ymax), float(cell), float(inflation), frozen(np.zeros(shape, bool)))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.blocked.shape
+
+    def centre(self, ij) -> np.ndarray:
+        """World centres of cells `ij` (..., 2)."""
+        return np.asarray(self.bounds[:2]) + (np.asarray(ij, float) + 0.5) * self.cell
+
+    def cell_of(self, points) -> np.ndarray:
+        """(..., 2) int cell indices of world points, clipped into the grid."""
+        ij = np.floor((np.asarray(points, float) - np.asarray(self.bounds[:2])) / self.cell).astype(int)
+        return np.clip(ij, 0, np.asarray(self.shape) - 1)
+
+    def updated(self, points) -> "RouteMap":
+        """This map with the cells within `inflation` of `points` (K, 2; NaN rows ignored)
+        blocked. Returns self when no new cell is blocked (no copy)."""
+        pts = np.asarray(points, float).reshape(-1, 2)
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        if not len(pts):
+            return self
+        stencil = _stencil(self.cell, self.inflation)
+        base = np.floor((pts - np.asarray(self.bounds[:2])) / self.cell).astype(int)
+        cells = base[:, None, :] + stencil[None, :, :]                       # (K, S, 2)
+        centres = np.asarray(self.bounds[:2]) + (cells + 0.5) * self.cell
+        near = ((centres - pts[:, None, :]) ** 2).sum(axis=2) < self.inflation ** 2
+        nx, ny = self.shape
+        inside = (cells[..., 0] >= 0) & (cells[..., 0] < nx) & (cells[..., 1] >= 0) & (cells[..., 1] < ny)
+        hit = cells[near & inside]
+        if not len(hit) or self.blocked[hit[:, 0], hit[:, 1]].all():
+            return self
+        blocked = self.blocked.copy()
+        blocked[hit[:, 0], hit[:, 1]] = True
+        return dc.replace(self, blocked=frozen(blocked))
+
+    def segment_blocked(self, start, end) -> bool:
+        """Whether the straight segment start-end passes through a blocked cell (sampled
+        every half cell; the cells of its two ends do not count, so that a start within the
+        inflation does not block every way out)."""
+        a, b = np.asarray(start, float)[:2], np.asarray(end, float)[:2]
+        n = max(2, int(math.ceil(np.hypot(*(b - a)) / (0.5 * self.cell))) + 1)
+        ij = self.cell_of(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
+        ends = np.all(ij == ij[0], axis=1) | np.all(ij == ij[-1], axis=1)
+        return bool(self.blocked[ij[~ends, 0], ij[~ends, 1]].any())
+
+    def nearest_free(self, point, radius: float) -> np.ndarray | None:
+        """The free cell nearest `point` within `radius` [m] (its own cell if free), or None."""
+        ij = self.cell_of(point)
+        if not self.blocked[ij[0], ij[1]]:
+            return ij
+        r = int(math.ceil(radius / self.cell))
+        lo = np.maximum(ij - r, 0)
+        hi = np.minimum(ij + r + 1, np.asarray(self.shape))
+        window = self.blocked[lo[0]:hi[0], lo[1]:hi[1]]
+        free = np.argwhere(~window)
+        if not len(free):
+            return None
+        cells = free + lo
+        d2 = ((self.centre(cells) - np.asarray(point, float)[:2]) ** 2).sum(axis=1)
+        k = int(np.argmin(d2))
+        return cells[k] if d2[k] <= radius * radius else None
+
+    def route(self, start, goal, snap_radius: float | None = None) -> np.ndarray | None:
+        """The shortest 8-connected route over free cells from `start` to `goal` (world
+        points), as a (K, 2) polyline from `start` through cell centres to `goal`; None when
+        no route exists. A start or goal in a blocked cell (e.g. the AUV within D_s of a
+        wall) is joined to the nearest free cell within `snap_radius` (default 2 x
+        inflation + a cell)."""
+        import tcod.path   # a C extension; imported where it is needed
+
+        start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
+        snap = 2.0 * self.inflation + self.cell if snap_radius is None else snap_radius
+        a, b = self.nearest_free(start, snap), self.nearest_free(goal, snap)
+        if a is None or b is None:
+            return None
+        if tuple(a) == tuple(b):
+            return np.vstack([start, goal])
+        astar = tcod.path.AStar(np.where(self.blocked, 0, 1).astype(np.int8), diagonal=DIAGONAL_COST)
+        cells = astar.get_path(int(a[0]), int(a[1]), int(b[0]), int(b[1]))
+        if not cells:
+            return None
+        return np.vstack([start, self.centre(np.array(cells[:-1]).reshape(-1, 2)), goal])
+
+
+def route_length(route: np.ndarray) -> float:
+    return float(np.hypot(*np.diff(route, axis=0).T).sum()) if len(route) > 1 else 0.0
+
+
+def resample(route: np.ndarray, step: float, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points every `step` metres along `route` up to arc length `length` (and its end if
+    nearer): (points (S, 2), their arc lengths (S,))."""
+    seg = np.hypot(*np.diff(route, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    end = min(float(s[-1]), length)
+    at = np.append(np.arange(step, end, step), end) if end > 0 else np.array([0.0])
+    return np.column_stack([np.interp(at, s, route[:, 0]), np.interp(at, s, route[:, 1])]), at
+
+
+def farthest_visible(route: np.ndarray, position, obstacles: np.ndarray, clearance: float, *,
+                     lookahead: float, step: float) -> tuple[np.ndarray, float] | None:
+    """The farthest point of `route` within `lookahead` metres of arc length that the
+    straight segment from `position` reaches keeping `clearance` from every obstacle point,
+    with its arc length; None when no sampled point is visible so."""
+    points, at = resample(route, step, lookahead)
+    start = np.broadcast_to(np.asarray(position, float)[:2], points.shape)
+    ok = segment_clearance(start, points, obstacles) >= clearance
+    if not ok.any():
+        return None
+    k = int(np.flatnonzero(ok)[-1])
+    return points[k], float(at[k])
