@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-from pgoa_drake.planners.base import DIAG
+from pgoa_drake.signals import PlannerDiagnostics, log_view
 from pgoa_drake.scenario import load_scenario
 from pgoa_drake.simulation import run_episode
 
@@ -32,10 +32,10 @@ def main() -> None:
             s = load_scenario(os.path.join(ROOT, "scenarios", f"{name}.yaml"), planner="pgoa")
             s = dc.replace(s, planner=dc.replace(s.planner, solver=solver))
             ep = run_episode(s)
-            m, diag = ep.metrics, ep.log["planner_diagnostics"]
-            new = np.flatnonzero(np.diff(diag[:, DIAG["replans"]], prepend=0.0) > 0)
-            solved = new[diag[new, DIAG["status"]] >= 0]          # status -1: nothing to avoid, no solve
-            ms = diag[solved, DIAG["plan_ms"]]
+            m, diag = ep.metrics, log_view(PlannerDiagnostics, ep.log, "planner_diagnostics")
+            new = np.flatnonzero(np.diff(diag.replans, prepend=0.0) > 0)
+            solved = new[diag.status[new] >= 0]          # status -1: nothing to avoid, no solve
+            ms = diag.plan_ms[solved]
             print(f"{name:20s} {solver:6s} {m['outcome']:8s} {m['min_clearance_m']:7.1f} {m['replans']:7d} "
                   f"{len(solved):6d} {m['planner_ms_p50']:7.1f} {m['planner_ms_p99']:7.1f} "
                   f"{np.percentile(ms, 50) if len(ms) else 0:9.1f} {np.percentile(ms, 99) if len(ms) else 0:9.1f} "

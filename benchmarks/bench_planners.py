@@ -15,7 +15,7 @@ from pathlib import Path
 
 from pgoa_drake import metrics
 from pgoa_drake.planners import PLANNERS
-from pgoa_drake.planners.base import DIAG
+from pgoa_drake.signals import PlannerDiagnostics, log_view
 from pgoa_drake.scenario import load_scenario
 from pgoa_drake.simulation import run_episode
 
@@ -30,8 +30,8 @@ def main() -> None:
     rows = []
     for name in PLANNERS:
         ep = run_episode(load_scenario(args.scenario, seed=args.seed, planner=name))
-        diag = ep.log["planner_diagnostics"]
-        ms = metrics.replan_times_ms(diag[:, DIAG["replans"]], diag[:, DIAG["plan_ms"]])
+        diag = log_view(PlannerDiagnostics, ep.log, "planner_diagnostics")
+        ms = metrics.replan_times_ms(diag.replans, diag.plan_ms)
         m = ep.metrics
         rows.append((name, metrics.percentile(ms, 50), metrics.percentile(ms, 99),
                      float(ms.max()) if len(ms) else 0.0, len(ms), m["outcome"],

@@ -5,6 +5,28 @@ from __future__ import annotations
 import numpy as np
 
 from pgoa_drake import sonar
+from pgoa_drake.signals import Guidance, MissionStatus, PlannerDiagnostics, log_view
+
+MODE_COLOURS = {"CRUISE": "tab:blue", "APPROACH": "tab:olive", "AVOID": "tab:green", "GAP": "gold",
+                "DETOUR": "tab:brown", "FOLLOW_WALL": "magenta", "BACKTRACK": "crimson", "ROUTE": "navy"}
+"""Path colour of each PGOA mode (:class:`~pgoa_drake.planners.pgoa.modes.Mode`)."""
+
+
+def _path_by_mode(ax, xy: np.ndarray, modes: np.ndarray, label: str | None) -> None:
+    """The path, each step coloured by the PGOA mode of the replan it follows."""
+    from matplotlib.collections import LineCollection
+
+    from pgoa_drake.planners.pgoa.modes import Mode
+
+    codes = np.asarray(modes, int)
+    segments = np.stack([xy[:-1], xy[1:]], axis=1)
+    names = [Mode(c).name if c in Mode._value2member_map_ else "CRUISE" for c in codes[:-1]]
+    ax.add_collection(LineCollection(segments, colors=[MODE_COLOURS[n] for n in names], linewidths=2.2,
+                                     zorder=3.5))
+    for mode in Mode:
+        if mode.name in names:
+            ax.plot([], [], color=MODE_COLOURS[mode.name], linewidth=1.8,
+                    label=f"{label + ': ' if label else 'path, '}{mode.name.lower()}")
 
 
 def sonar_hits(log: dict, sonar_config, every: int = 5) -> np.ndarray:
@@ -53,7 +75,8 @@ def episode_extent(episodes, margin: float = 100.0) -> tuple[float, float, float
 
 def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
                  show_perception: bool = True, label: str | None = None, extent=None):
-    """Draw obstacles, the path, start, targets and sonar detections; save to `path` if given.
+    """Draw obstacles, the path (PGOA's coloured by its mode), start, targets and sonar
+    detections; save to `path` if given.
 
     `extent` (xmin, ymin, xmax, ymax) zooms in; the default is the world's bounds.
     With `show_perception`, the detected convex hulls (red) and smoothed boundaries (blue)
@@ -92,7 +115,8 @@ def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
         pts = pts[np.isfinite(pts[:, 0])]
         ax.scatter(pts[:, 0], pts[:, 1], s=4, color="tab:orange", alpha=0.6, zorder=3,
                    label="predicted trajectory")
-        guide = log["guidance"][:, 1:3][log["guidance"][:, 0] > 0]
+        guidance = log_view(Guidance, log, "guidance")
+        guide = np.column_stack([guidance.px, guidance.py])[guidance.mode > 0]
         ax.scatter(guide[::10, 0], guide[::10, 1], s=10, facecolors="none", edgecolors="tab:pink",
                    zorder=3, label="guidance points")
     oracle_path = getattr(episode, "oracle", None)
@@ -100,11 +124,14 @@ def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
         ax.plot(oracle_path.points[:, 0], oracle_path.points[:, 1], color="k", linestyle="--",
                 linewidth=1.0, zorder=3, label=f"oracle ({oracle_path.length:.0f} m, D_s clear)")
     xy = log["state"][:, :2]
-    ax.plot(xy[:, 0], xy[:, 1], color="tab:blue", linewidth=1.6,
-            label=label or f"path ({episode.metrics['planner']})", zorder=3)
+    if str(episode.metrics.get("planner", "")).startswith("pgoa"):
+        _path_by_mode(ax, xy, log_view(PlannerDiagnostics, log, "planner_diagnostics").mode, label)
+    else:
+        ax.plot(xy[:, 0], xy[:, 1], color="tab:blue", linewidth=1.6,
+                label=label or f"path ({episode.metrics['planner']})", zorder=3)
     ax.plot(*scenario.start.position, marker="o", color="k", markersize=6, linestyle="none",
             label="start", zorder=4)
-    done = int(log["mission_status"][-1, 0])
+    done = int(MissionStatus(log["mission_status"][-1]).index)
     for i, wp in enumerate(scenario.mission):
         colour = "tab:green" if i < done else "tab:red"
         ax.add_patch(plt.Circle(wp.position, max(wp.radius, 10.0), color=colour, zorder=4))

@@ -23,7 +23,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from pgoa_drake import metrics, oracle
 from pgoa_drake.planners import make_planner, planner_name
-from pgoa_drake.planners.base import DIAG
+from pgoa_drake.signals import AuvState, MissionStatus, PlannerDiagnostics, log_view
 from pgoa_drake.scenario import Scenario, obstacle_polygon, resolve_scenario
 from pgoa_drake.systems.auv_plant import AuvPlant
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
@@ -89,8 +89,7 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     mission = builder.AddNamedSystem("mission", MissionManager(scenario.mission, sonar_cfg, auv_cfg.dt))
     classifier = builder.AddNamedSystem("classifier", ObstacleClassifier(sonar_cfg, scenario.perception))
     if planner_system is None:
-        planner_system = PlannerSystem(make_planner(scenario.planner, scenario), sonar_cfg.n_beams,
-                                       initial_state(scenario)[3])
+        planner_system = PlannerSystem(make_planner(scenario.planner, scenario), initial_state(scenario)[3])
     planner = builder.AddNamedSystem("planner", planner_system)
     los = builder.AddNamedSystem("los_guidance", LosGuidance(auv_cfg, scenario.guidance))
 
@@ -103,7 +102,6 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     builder.Connect(sonar.GetOutputPort("ranges"), classifier.GetInputPort("ranges"))
     builder.Connect(classifier.GetOutputPort("perception"), planner.GetInputPort("perception"))
     builder.Connect(state, planner.GetInputPort("state"))
-    builder.Connect(sonar.GetOutputPort("ranges"), planner.GetInputPort("ranges"))
     builder.Connect(mission.GetOutputPort("target"), planner.GetInputPort("target"))
     builder.Connect(state, los.GetInputPort("state"))
     builder.Connect(planner.GetOutputPort("guidance"), los.GetInputPort("guidance"))
@@ -114,7 +112,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
                "planner": planner, "los_guidance": los}
     loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, auv_cfg.dt)
                for name, (sys, port) in LOGGED_PORTS.items()}
-    slow = _planner_config(planner_system, scenario).replan_period
+    slow = planner_system.replan_period if isinstance(planner_system, PlannerSystem) else \
+        scenario.planner.replan_period
     slow_loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, slow)
                     for name, (sys, port) in SLOW_LOGGED_PORTS.items()}
     return EpisodeDiagram(builder.Build(), systems, loggers, slow_loggers, world, scenario)
@@ -138,14 +137,14 @@ class EpisodeMonitor:
 
     def __call__(self, root_context):
         s = self.built.systems
-        x, y = s["auv"].GetOutputPort("state").Eval(self._auv_ctx)[:2]
-        if self.built.world.clearance_at(x, y) <= self._radius:
+        state = AuvState(s["auv"].GetOutputPort("state").Eval(self._auv_ctx))
+        if self.built.world.clearance_at(state.x, state.y) <= self._radius:
             self.outcome = "collision"
-        elif s["mission"].GetOutputPort("mission_status").Eval(self._mission_ctx)[1] > 0.5:
+        elif MissionStatus(s["mission"].GetOutputPort("mission_status").Eval(self._mission_ctx)).done > 0.5:
             self.outcome = "reached"
-        elif not self.built.world.in_bounds(x, y):
+        elif not self.built.world.in_bounds(state.x, state.y):
             self.outcome = "out_of_bounds"
-        elif s["planner"].GetOutputPort("planner_diagnostics").Eval(self._planner_ctx)[DIAG["stuck"]] > 0.5:
+        elif PlannerDiagnostics(s["planner"].GetOutputPort("planner_diagnostics").Eval(self._planner_ctx)).stuck > 0.5:
             self.outcome = "stuck"
         if self.outcome is not None:
             return EventStatus.ReachedTermination(s["auv"], self.outcome)
@@ -182,8 +181,8 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     outcome = monitor.outcome or "timeout"
     log = collect_log(built, root)
     wall_s = time.perf_counter() - wall_start
-    diag = log["planner_diagnostics"]
-    plan_ms = metrics.replan_times_ms(diag[:, DIAG["replans"]], diag[:, DIAG["plan_ms"]])
+    diag = log_view(PlannerDiagnostics, log, "planner_diagnostics")
+    plan_ms = metrics.replan_times_ms(diag.replans, diag.plan_ms)
     clearance = built.world.clearance(log["state"][:, :2])
     result = metrics.episode_metrics(log["t"], log["state"], clearance, plan_ms, outcome=outcome,
                                      safety_distance=resolved.auv.safety_distance, wall_s=wall_s)
@@ -198,19 +197,16 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     return Episode(resolved, built.world, outcome, result, log, oracle_path)
 
 
-def _planner_config(planner_system, scenario: Scenario):
-    """The config of the planner a PlannerSystem wraps; the scenario's for any other system."""
-    return getattr(getattr(planner_system, "planner", None), "config", scenario.planner)
-
-
 def _planner_label(planner_system, scenario: Scenario) -> str:
     """The registry name of the planner that ran, or the class name of a foreign system."""
     if planner_system is None:
         return planner_name(scenario.planner)
-    try:
-        return planner_name(_planner_config(planner_system, scenario))
-    except TypeError:
-        return type(planner_system).__name__
+    if isinstance(planner_system, PlannerSystem):
+        try:
+            return planner_name(planner_system.planner.config)
+        except TypeError:
+            return type(planner_system.planner).__name__
+    return type(planner_system).__name__
 
 
 def collect_log(built: EpisodeDiagram, root_context) -> dict:

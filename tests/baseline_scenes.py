@@ -50,12 +50,11 @@ def guidance_through_context(config, state, ranges, target, scenario: Scenario |
     (guidance, diagnostics)."""
     scenario = scenario or Scenario()
     sonar = scenario.sonar
-    system = PlannerSystem(make_planner(config, scenario), sonar.n_beams, scenario.auv.cruise_speed)
+    system = PlannerSystem(make_planner(config, scenario), scenario.auv.cruise_speed)
     ctx = system.CreateDefaultContext()
     perception = perceive(np.asarray(ranges, float), np.asarray(state, float)[:3], sonar, scenario.perception)
     system.GetInputPort("state").FixValue(ctx, np.asarray(state, float))
     system.GetInputPort("perception").FixValue(ctx, perception)
-    system.GetInputPort("ranges").FixValue(ctx, np.asarray(ranges, float))
     system.GetInputPort("target").FixValue(ctx, np.asarray(target, float))
     state_out = ctx.Clone().get_mutable_state()
     system.CalcForcedUnrestrictedUpdate(ctx, state_out)

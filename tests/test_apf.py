@@ -10,7 +10,7 @@ from baseline_scenes import (TARGET, empty_perception, guidance_through_context,
                              wall_ahead_ranges)
 from pgoa_drake.guidance_vector import GuidanceMode
 from pgoa_drake.planners.apf import ApfPlanner, ApfPlannerConfig, apf_force, sector_nearest
-from pgoa_drake.planners.base import DIAG
+from pgoa_drake.signals import PlannerDiagnostics
 from pgoa_drake.simulation import run_episode
 
 
@@ -18,7 +18,7 @@ def test_empty_sonar_heads_for_the_target():
     planner = ApfPlanner(ApfPlannerConfig(), None)
     state = np.array([10.0, 20.0, 0.0, 3.5])
     ranges, perception = empty_perception(state)
-    result = planner.plan(0.0, state, perception, ranges, np.array([110.0, 120.0]),
+    result = planner.plan(0.0, state, perception, np.array([110.0, 120.0]),
                           planner.initial_memory())
     g = result.guidance
     assert g[0] == GuidanceMode.HEADING
@@ -55,14 +55,14 @@ def test_leaf_system_through_a_context_turns_away_from_a_wall_ahead():
     state = np.array([500.0, 200.0, math.pi / 2, 3.5])
     g, diag = guidance_through_context(ApfPlannerConfig(), state, np.zeros(80), [500.0, 700.0])
     assert g[0] == GuidanceMode.HEADING and g[1] == pytest.approx(math.pi / 2)
-    assert diag[DIAG["replans"]] == 1 and diag[DIAG["stuck"]] == 0
+    assert PlannerDiagnostics(diag).replans == 1 and PlannerDiagnostics(diag).stuck == 0
     # A wall 30 m ahead (central beams, slightly more on the right): the heading leaves pi/2.
     g, diag = guidance_through_context(ApfPlannerConfig(), state, wall_ahead_ranges(30.0, beams=range(36, 50)),
                                        [500.0, 700.0])
     assert g[0] == GuidanceMode.HEADING
     assert abs(g[1] - math.pi / 2) > math.radians(30)
     assert g[7] == 2.0                                  # avoidance speed
-    assert diag[DIAG["n_obstacles"]] > 0
+    assert PlannerDiagnostics(diag).n_obstacles > 0
 
 
 def test_single_obstacle_dead_ahead_is_passed():
@@ -77,4 +77,4 @@ def test_u_shaped_trap_ends_as_stuck():
     ep = run_episode(u_trap_scenario(ApfPlannerConfig()))
     assert ep.outcome == "stuck"
     assert ep.metrics["time_s"] < 900.0                   # gave up well before the time limit
-    assert ep.log["planner_diagnostics"][-1, DIAG["stuck"]] == 1.0
+    assert PlannerDiagnostics(ep.log["planner_diagnostics"][-1]).stuck == 1.0

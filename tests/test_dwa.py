@@ -47,7 +47,7 @@ def test_empty_sonar_heads_for_the_target(bearing_deg, mode):
     ranges, perception = empty_perception(state)
     b = math.radians(bearing_deg)
     target = state[:2] + 500.0 * np.array([math.cos(b), math.sin(b)])
-    g = planner.plan(0.0, state, perception, ranges, target, planner.initial_memory()).guidance
+    g = planner.plan(0.0, state, perception, target, planner.initial_memory()).guidance
     assert g[0] == mode and g[7] == 3.5
     if mode == GuidanceMode.POINT:
         # Straight ahead: LOS from the AUV to the end of the 80 m straight arc.

@@ -12,13 +12,14 @@ from pgoa_drake.guidance_vector import GuidanceMode
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory
 from pgoa_drake.perception import perceive
 from pgoa_drake.planners import make_planner
-from pgoa_drake.planners.base import DIAG, EnvironmentType
+from pgoa_drake.planners.base import EnvironmentType
 from pgoa_drake.planners.pgoa import planner as pgoa_planner
 from pgoa_drake.planners.pgoa import rules
 from pgoa_drake.planners.pgoa.memory import Progress, TrapState
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import Fallback, PgoaPlannerConfig
 from pgoa_drake.scenario import Scenario, StartConfig, Waypoint, load_scenario
+from pgoa_drake.signals import MissionStatus, PlannerDiagnostics
 from pgoa_drake.simulation import run_episode
 from pgoa_drake.systems.planner_system import PlannerSystem
 from pgoa_drake.world import World
@@ -36,7 +37,7 @@ def perception_of(*polygons, state=STATE):
 
 def plan_once(planner, *polygons, memory=None, t=0.0):
     ranges, p = perception_of(*polygons)
-    return planner.plan(t, STATE, p, ranges, TARGET, memory or planner.initial_memory())
+    return planner.plan(t, STATE, p, TARGET, memory or planner.initial_memory())
 
 
 def test_clear_way_heads_for_the_target_at_cruise_without_a_solve():
@@ -71,7 +72,7 @@ def test_dense_field_goes_through_the_chosen_gap():
     cands = rules.gap_candidates(list(p.obstacles), STATE[:3], offset=PgoaPlannerConfig().edge_offset)
     best = rules.choose_gap(cands, 0.0, SCENARIO.auv.length, 0.5, SCENARIO.sonar.fov / 2)
     assert math.isfinite(best.width) and abs(best.point[1]) < 1.0     # the middle gap, dead ahead
-    res = planner.plan(0.0, STATE, p, ranges, TARGET, planner.initial_memory())
+    res = planner.plan(0.0, STATE, p, TARGET, planner.initial_memory())
     assert res.env_type == EnvironmentType.DENSE
     # The predicted path threads the gap: it crosses x = 50 between the boxes, clear of both.
     pred = res.predicted
@@ -125,12 +126,11 @@ def test_a_still_clear_plan_is_reused_between_solves():
 
 
 def test_pgoa_system_through_context():
-    system = PlannerSystem(make_planner(PgoaPlannerConfig(), SCENARIO), SCENARIO.sonar.n_beams, 3.5)
+    system = PlannerSystem(make_planner(PgoaPlannerConfig(), SCENARIO), 3.5)
     ctx = system.CreateDefaultContext()
     ranges, p = perception_of(box(50, 5, 60, 25))
     system.GetInputPort("state").FixValue(ctx, STATE)
     system.GetInputPort("perception").FixValue(ctx, p)
-    system.GetInputPort("ranges").FixValue(ctx, ranges)
     system.GetInputPort("target").FixValue(ctx, TARGET)
     scratch = ctx.Clone()
     system.CalcForcedUnrestrictedUpdate(ctx, scratch.get_mutable_state())
@@ -138,8 +138,9 @@ def test_pgoa_system_through_context():
     g = system.GetOutputPort("guidance").Eval(ctx)
     diag = system.GetOutputPort("planner_diagnostics").Eval(ctx)
     assert g[0] in (GuidanceMode.ARC, GuidanceMode.POINT) and g[7] == SCENARIO.auv.avoidance_speed
-    assert diag[DIAG["env_type"]] == EnvironmentType.SIMPLE and diag[DIAG["n_obstacles"]] == 1
-    assert diag[DIAG["replans"]] == 1 and diag[DIAG["plan_ms"]] > 0
+    diag = PlannerDiagnostics(diag)
+    assert diag.env_type == EnvironmentType.SIMPLE and diag.n_obstacles == 1 and diag.mode == Mode.AVOID
+    assert diag.replans == 1 and diag.plan_ms > 0
     pred = system.GetOutputPort("predicted_path").Eval(ctx)
     assert np.isfinite(pred[:20]).all()
 
@@ -154,7 +155,7 @@ def test_paper_scenarios_end_to_end(name):
     ep = run_episode(load_scenario(f"scenarios/{name}.yaml"))
     assert ep.outcome == "reached"
     assert ep.metrics["min_clearance_m"] >= 0.5 * ep.scenario.auv.safety_distance
-    assert int(ep.log["mission_status"][-1, 0]) == len(ep.scenario.mission)
+    assert MissionStatus(ep.log["mission_status"][-1]).index == len(ep.scenario.mission)
 
 
 def test_ipopt_completes_a_paper_scenario():
@@ -204,7 +205,7 @@ def test_a_target_behind_is_turned_to_by_a_solve_when_the_u_turn_is_tight(wall_x
     instead of cruising into it; with the wall 120 m ahead it just cruises."""
     planner = make_planner(PgoaPlannerConfig(), SCENARIO)
     ranges, p = perception_of(box(wall_x, -40.0, wall_x + 10.0, 40.0))
-    res = planner.plan(0.0, STATE, p, ranges, np.array([-500.0, 0.0]), planner.initial_memory())
+    res = planner.plan(0.0, STATE, p, np.array([-500.0, 0.0]), planner.initial_memory())
     assert res.env_type == env
     if env == EnvironmentType.SIMPLE:
         assert res.status != -1                                    # a solve, not a cruise

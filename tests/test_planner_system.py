@@ -6,19 +6,20 @@ import pytest
 from pgoa_drake import guidance_vector
 from pgoa_drake.guidance_vector import GuidanceMode
 from pgoa_drake.planners import PLANNERS, default_planner_config, make_planner, planner_name
-from pgoa_drake.planners.base import DIAG, DIAGNOSTIC_SIZE
+from pgoa_drake.planners.base import DIAGNOSTIC_SIZE
 from pgoa_drake.planners.direct import DirectPlannerConfig
 from pgoa_drake.systems.planner_system import PlannerSystem
+from pgoa_drake.signals import PlannerDiagnostics
 
 
 def make_system():
-    return PlannerSystem(make_planner(DirectPlannerConfig(speed=3.0), None), n_beams=80, initial_speed=3.5)
+    return PlannerSystem(make_planner(DirectPlannerConfig(speed=3.0), None), initial_speed=3.5)
 
 
 def test_ports_match_the_contract():
     system = make_system()
     assert [system.get_input_port(i).get_name() for i in range(system.num_input_ports())] == [
-        "state", "perception", "ranges", "target"]
+        "state", "perception", "target"]
     assert [system.get_output_port(i).get_name() for i in range(system.num_output_ports())] == [
         "guidance", "planner_diagnostics", "predicted_path"]
     assert system.GetOutputPort("guidance").size() == guidance_vector.GUIDANCE_SIZE
@@ -30,7 +31,6 @@ def test_holds_before_the_first_replan_then_points_at_target():
     ctx = system.CreateDefaultContext()
     assert system.GetOutputPort("guidance").Eval(ctx)[0] == GuidanceMode.HOLD
     system.GetInputPort("state").FixValue(ctx, [10.0, 20.0, 0.0, 3.5])
-    system.GetInputPort("ranges").FixValue(ctx, np.zeros(80))
     system.GetInputPort("target").FixValue(ctx, [100.0, 200.0])
     scratch = ctx.Clone()
     state = scratch.get_mutable_state()
@@ -41,12 +41,29 @@ def test_holds_before_the_first_replan_then_points_at_target():
     assert g[1:5] == pytest.approx([100.0, 200.0, 10.0, 20.0])
     assert g[7] == 3.0
     diag = system.GetOutputPort("planner_diagnostics").Eval(ctx)
-    assert diag[DIAG["replans"]] == 1 and diag[DIAG["plan_ms"]] >= 0.0 and diag[DIAG["stuck"]] == 0
+    diag = PlannerDiagnostics(diag)
+    assert diag.replans == 1 and diag.plan_ms >= 0.0 and diag.stuck == 0
 
 
 def test_registry_round_trip():
     for name, info in PLANNERS.items():
         cfg = default_planner_config(name)
-        assert isinstance(cfg, info.config_type) and planner_name(cfg) == name
+        assert isinstance(cfg, info.config_type) and all(getattr(cfg, k) == v for k, v in info.settings)
+        # A variant that is its type's default is named as the plain entry.
+        plain = not info.settings or cfg == info.config_type()
+        assert planner_name(cfg) == (next(i.name for i in PLANNERS.values() if i.config_type is info.config_type
+                                          and not i.settings) if plain else name)
     with pytest.raises(ValueError, match="unknown planner 'nope'"):
         default_planner_config("nope")
+
+
+def test_every_registered_planner_satisfies_the_contract():
+    from pgoa_drake.planners.base import Planner
+    from pgoa_drake.scenario import Scenario
+
+    for name in PLANNERS:
+        planner = make_planner(default_planner_config(name), Scenario())
+        assert isinstance(planner, Planner), name
+        assert planner.config.replan_period > 0
+    with pytest.raises(TypeError, match="Planner contract"):
+        PlannerSystem(object(), 3.5)

@@ -51,7 +51,7 @@ def test_empty_sonar_heads_for_the_target():
     planner = PsoPlanner(PsoPlannerConfig(), None)
     state = np.array([10.0, 20.0, 0.0, 3.5])
     ranges, perception = empty_perception(state)
-    result = planner.plan(0.0, state, perception, ranges, np.array([110.0, 120.0]),
+    result = planner.plan(0.0, state, perception, np.array([110.0, 120.0]),
                           planner.initial_memory())
     g = result.guidance
     assert g[0] == GuidanceMode.POINT

@@ -15,6 +15,7 @@ from pgoa_drake.planners.apf import ApfPlanner, ApfPlannerConfig
 from pgoa_drake.planners.pso import PsoPlanner, PsoPlannerConfig
 from pgoa_drake.planners.dwa import DwaPlanner, DwaPlannerConfig
 from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
+from pgoa_drake.planners.route import RoutePlanner, RoutePlannerConfig
 
 
 @dc.dataclass(frozen=True)
@@ -23,11 +24,27 @@ class PlannerInfo:
     config_type: type
     planner_type: type
     description: str
+    settings: tuple = ()
+    """(field, value) pairs that make this entry a variant of its config's defaults."""
+
+    def matches(self, config) -> bool:
+        """`config` is of this entry's type with its settings, and they are not the type's
+        defaults (a default config is the plain entry's)."""
+        defaults = self.config_type()
+        return isinstance(config, self.config_type) and all(
+            getattr(config, k) == v and getattr(defaults, k) != v for k, v in self.settings)
 
 
 PLANNERS: dict[str, PlannerInfo] = {
     "pgoa": PlannerInfo("pgoa", PgoaPlannerConfig, PgoaPlanner,
-                        "predictive guidance obstacle avoidance (the paper's algorithm, Sec 4)"),
+                        "predictive guidance obstacle avoidance (the paper's algorithm, Sec 4), with "
+                        "its default trap strategy"),
+    "pgoa_route": PlannerInfo("pgoa_route", PgoaPlannerConfig, PgoaPlanner,
+                              "PGOA with trap_strategy: route (a route over the remembered map "
+                              "where the rules' point is off it)", (("trap_strategy", "route"),)),
+    "pgoa_paper": PlannerInfo("pgoa_paper", PgoaPlannerConfig, PgoaPlanner,
+                              "PGOA with trap_strategy: paper (Sec 4.5.2: wall following, then "
+                              "back along the memory D)", (("trap_strategy", "paper"),)),
     "direct": PlannerInfo("direct", DirectPlannerConfig, DirectPlanner,
                           "steers straight at the current target and ignores the sonar "
                           "(the no-avoidance reference)"),
@@ -40,17 +57,22 @@ PLANNERS: dict[str, PlannerInfo] = {
     "dwa": PlannerInfo("dwa", DwaPlannerConfig, DwaPlanner,
                        "dynamic window: best-scoring constant-speed arc over the reachable "
                        "heading rates (heading, clearance, speed)"),
+    "route": PlannerInfo("route", RoutePlannerConfig, RoutePlanner,
+                         "the route over the remembered map alone (A*, unknown water free), "
+                         "followed by LOS: the reference for what map planning can do"),
 }
 
 # The first member is what an untagged `planner:` mapping reads as.
 PlannerConfig = Union[PgoaPlannerConfig, DirectPlannerConfig, ApfPlannerConfig,
-                      PsoPlannerConfig, DwaPlannerConfig]
+                      PsoPlannerConfig, DwaPlannerConfig, RoutePlannerConfig]
 
 
 def planner_name(config) -> str:
-    """The registry name of a planner config instance."""
-    for info in PLANNERS.values():
-        if isinstance(config, info.config_type):
+    """The registry name of a planner config instance: a variant whose settings it has, else
+    the plain entry of its type."""
+    ordered = sorted(PLANNERS.values(), key=lambda info: -len(info.settings))
+    for info in ordered:
+        if info.matches(config):
             return info.name
     raise TypeError(f"unknown planner config {type(config).__name__}")
 
@@ -58,9 +80,10 @@ def planner_name(config) -> str:
 def default_planner_config(name: str):
     """A default config for the planner called `name`; ValueError lists the known names."""
     try:
-        return PLANNERS[name].config_type()
+        info = PLANNERS[name]
     except KeyError:
         raise ValueError(f"unknown planner '{name}' (known: {', '.join(PLANNERS)})") from None
+    return info.config_type(**dict(info.settings))
 
 
 def make_planner(config, scenario):

@@ -129,11 +129,11 @@ class ApfPlanner:
     def initial_memory(self) -> ApfMemory:
         return ApfMemory(ObstacleMemory(), ProgressMonitor())
 
-    def plan(self, t: float, state: np.ndarray, perception, ranges: np.ndarray,
-             target: np.ndarray, memory: ApfMemory) -> PlanResult:
+    def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
+             memory: ApfMemory) -> PlanResult:
         cfg, auv = self.config, self.ctx.auv
         x, y, psi, _ = (float(v) for v in state)
-        obstacles = remember(memory.obstacles, perception, ranges, state, t, self.ctx.sonar)
+        obstacles = remember(memory.obstacles, perception, t)
         near = obstacles.near((x, y), cfg.influence_distance)
         pushing = sector_nearest((x, y), near, math.radians(cfg.sector_deg))
         side = memory.side if len(pushing) else 0.0

@@ -1,10 +1,11 @@
-"""What every planner returns, and the `planner_diagnostics` vector layout."""
+"""The planner contract: what every planner is (:class:`Planner`), what it returns
+(:class:`PlanResult`), and the `planner_diagnostics` vector layout."""
 
 from __future__ import annotations
 
 import dataclasses as dc
 import enum
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -35,19 +36,53 @@ class PlanResult:
     """The planner gives up (e.g. APF trapped in a local minimum): ends the episode as 'stuck'."""
     predicted: np.ndarray | None = None
     """(K, 2) predicted trajectory points, K <= MAX_PREDICTED (the paper's orange/pink marks)."""
+    mode: int = 0
+    """The planner's behaviour at this replan (PGOA: its ``Mode``; 0 for planners without modes)."""
+
+
+@runtime_checkable
+class PlannerConfig(Protocol):
+    """What :class:`~pgoa_drake.systems.planner_system.PlannerSystem` reads of any planner's config."""
+
+    replan_period: float
+    """Seconds between replans (> 0)."""
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """The contract every planner satisfies (PGOA, APF, PSO, DWA, route, direct), pure Python.
+
+    :class:`~pgoa_drake.systems.planner_system.PlannerSystem` wraps one as a LeafSystem: every
+    ``config.replan_period`` it calls ``plan`` with the time, the state [x, y, psi, u], this
+    scan's perception (None when ``needs_perception`` is false) and the current target, and
+    the memory the previous call returned (``initial_memory()`` the first time). Planners
+    get the scan through the perception alone: its obstacles' ``points`` are the returns,
+    placed at the ping's pose, so no planner reads the raw ranges.
+    """
+
+    config: PlannerConfig
+    needs_perception: bool
+
+    def initial_memory(self) -> Any:
+        """What the first call to :meth:`plan` is given (immutable, or never modified)."""
+        ...
+
+    def plan(self, t: float, state: np.ndarray, perception: Any, target: np.ndarray,
+             memory: Any) -> "PlanResult":
+        """One replan: the guidance and the memory for the next call."""
+        ...
 
 
 MAX_PREDICTED = 20
 """Length of the `predicted_path` output: up to this many (x, y) points, NaN-padded."""
 
-DIAGNOSTIC_FIELDS = ("plan_ms", "replans", "status", "fallback", "env_type", "n_obstacles", "stuck")
+DIAGNOSTIC_FIELDS = ("plan_ms", "replans", "status", "fallback", "env_type", "n_obstacles", "stuck", "mode")
 DIAGNOSTIC_SIZE = len(DIAGNOSTIC_FIELDS)
-DIAG = {name: i for i, name in enumerate(DIAGNOSTIC_FIELDS)}
 
 
 def diagnostics_vector(result: PlanResult, plan_ms: float, replans: int) -> np.ndarray:
     return np.array([plan_ms, replans, result.status, result.fallback, int(result.env_type),
-                     result.n_obstacles, float(result.stuck)])
+                     result.n_obstacles, float(result.stuck), int(result.mode)])
 
 
 def predicted_vector(result: PlanResult) -> np.ndarray:

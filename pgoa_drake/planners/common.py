@@ -17,7 +17,6 @@ import numpy as np
 from pgoa_drake.config import AuvConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.geometry import point_clearance, segment_clearance  # noqa: F401 (re-exported)
 from pgoa_drake.obstacle_memory import ObstacleMemory
-from pgoa_drake.sonar import beam_offsets, beam_points
 
 
 @dc.dataclass
@@ -49,23 +48,18 @@ class PlannerContext:
         return PlannerContext(scenario.auv, scenario.sonar, scenario.perception, int(scenario.seed))
 
 
-def scan_points(perception, ranges, state, sonar: SonarConfig) -> np.ndarray:
-    """(K, 2) world points of this scan's returns.
-
-    From the perception value when there is one (each obstacle's ``points``, placed at the
-    ping's pose); otherwise from the raw ranges at the current pose.
-    """
-    if perception is not None:
-        pts = [ob.points for ob in perception.obstacles]
-        return np.concatenate(pts) if pts else np.zeros((0, 2))
-    pts = beam_points(np.asarray(ranges, float), np.asarray(state, float)[:3], beam_offsets(sonar))
-    return pts[np.isfinite(pts[:, 0])]
+def scan_points(perception) -> np.ndarray:
+    """(K, 2) world points of this scan's returns: each perceived obstacle's ``points``,
+    placed at the ping's pose (none without a perception)."""
+    if perception is None:
+        return np.zeros((0, 2))
+    pts = [ob.points for ob in perception.obstacles]
+    return np.concatenate(pts) if pts else np.zeros((0, 2))
 
 
-def remember(memory: ObstacleMemory, perception, ranges, state, t: float,
-             sonar: SonarConfig) -> ObstacleMemory:
+def remember(memory: ObstacleMemory, perception, t: float) -> ObstacleMemory:
     """`memory` with this scan's returns added (a new value; the old one is unchanged)."""
-    return memory.updated(scan_points(perception, ranges, state, sonar), t)
+    return memory.updated(scan_points(perception), t)
 
 
 def cruise_or_avoid(nearest: float, auv: AuvConfig, caution_distance: float) -> float:

@@ -31,6 +31,6 @@ class DirectPlanner:
     def initial_memory(self):
         return None
 
-    def plan(self, t: float, state: np.ndarray, perception, ranges: np.ndarray,
-             target: np.ndarray, memory) -> PlanResult:
+    def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
+             memory) -> PlanResult:
         return PlanResult(guidance_vector.point(target, state[:2], self.config.speed))

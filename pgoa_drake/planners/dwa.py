@@ -146,12 +146,12 @@ class DwaPlanner:
         g = cfg.alpha * heading + cfg.beta * clearance + cfg.gamma * speeds / auv.cruise_speed
         return g, clear, clear >= cfg.admissible_clearance, pts
 
-    def plan(self, t: float, state: np.ndarray, perception, ranges: np.ndarray,
-             target: np.ndarray, memory: DwaMemory) -> PlanResult:
-        cfg, auv, sonar = self.config, self.ctx.auv, self.ctx.sonar
+    def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
+             memory: DwaMemory) -> PlanResult:
+        cfg, auv = self.config, self.ctx.auv
         x, y, psi, _ = (float(v) for v in state)
         p = np.array([x, y])
-        obstacles = remember(memory.obstacles, perception, ranges, state, t, sonar)
+        obstacles = remember(memory.obstacles, perception, t)
         near = obstacles.near(p, cfg.horizon_m + cfg.clearance_cap)
         nearest = float(np.hypot(*(near - p).T).min()) if len(near) else math.inf
         speeds, rates = self.window(nearest)

@@ -250,13 +250,13 @@ class PsoPlanner:
         return gbest, gbest_f
 
     # -- the planner contract ----------------------------------------------------------------
-    def plan(self, t: float, state: np.ndarray, perception, ranges: np.ndarray,
-             target: np.ndarray, memory: PsoMemory) -> PlanResult:
+    def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
+             memory: PsoMemory) -> PlanResult:
         cfg, auv, sonar = self.config, self.ctx.auv, self.ctx.sonar
         x, y, psi, _ = (float(v) for v in state)
         p = np.array([x, y])
         tgt = np.asarray(target, float)[:2]
-        obstacles = remember(memory.obstacles, perception, ranges, state, t, sonar)
+        obstacles = remember(memory.obstacles, perception, t)
         near = obstacles.near(p, sonar.range + auv.safety_distance)
         progress = memory.progress.updated(t, p, tgt, cfg.stuck_progress_m)
         stuck = progress.stuck(t, cfg.stuck_window_s)

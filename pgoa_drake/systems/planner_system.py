@@ -1,6 +1,6 @@
 """PlannerSystem: the planner port contract, around any pure planner object.
 
-Inputs ``state`` (4), ``perception`` (abstract), ``ranges`` (n_beams), ``target`` (2);
+Inputs ``state`` (4), ``perception`` (abstract), ``target`` (2);
 outputs ``guidance`` (8), ``planner_diagnostics`` (see
 :data:`pgoa_drake.planners.base.DIAGNOSTIC_FIELDS`) and ``predicted_path``
 (2 x MAX_PREDICTED, NaN-padded; all NaN for planners that predict nothing). The plan is kept in abstract state
@@ -21,7 +21,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from pgoa_drake import guidance_vector
 from pgoa_drake.immutable import Immutable, frozen
 from pgoa_drake.guidance_vector import GUIDANCE_SIZE
-from pgoa_drake.planners.base import (DIAGNOSTIC_SIZE, MAX_PREDICTED, PlanResult,
+from pgoa_drake.planners.base import (DIAGNOSTIC_SIZE, MAX_PREDICTED, Planner, PlanResult,
                                       diagnostics_vector, predicted_vector)
 
 
@@ -37,12 +37,13 @@ class PlannerState(Immutable):
 
 
 class PlannerSystem(LeafSystem):
-    def __init__(self, planner, n_beams: int, initial_speed: float):
+    def __init__(self, planner: Planner, initial_speed: float):
         super().__init__()
+        if not isinstance(planner, Planner):
+            raise TypeError(f"{type(planner).__name__} does not satisfy the Planner contract (planners.base)")
         self.planner = planner
         self._state = self.DeclareVectorInputPort("state", 4)
         self._perception = self.DeclareAbstractInputPort("perception", AbstractValue.Make(None))
-        self._ranges = self.DeclareVectorInputPort("ranges", n_beams)
         self._target = self.DeclareVectorInputPort("target", 2)
         initial = PlannerState(frozen(guidance_vector.hold(initial_speed)), frozen(np.zeros(DIAGNOSTIC_SIZE)),
                                frozen(np.full(2 * MAX_PREDICTED, np.nan)), planner.initial_memory())
@@ -57,6 +58,10 @@ class PlannerSystem(LeafSystem):
         # Forced too, so tests and tools can replan on demand (CalcForcedUnrestrictedUpdate).
         self.DeclareForcedUnrestrictedUpdateEvent(self._replan)
 
+    @property
+    def replan_period(self) -> float:
+        return self.planner.config.replan_period
+
     def plan_state(self, context) -> PlannerState:
         return context.get_abstract_state(self._plan_index).get_value()
 
@@ -65,8 +70,8 @@ class PlannerSystem(LeafSystem):
         perception = self._perception.Eval(context) if self.planner.needs_perception else None
         start = time.perf_counter()
         result: PlanResult = self.planner.plan(
-            context.get_time(), self._state.Eval(context), perception, self._ranges.Eval(context),
-            self._target.Eval(context), previous.memory)
+            context.get_time(), self._state.Eval(context), perception, self._target.Eval(context),
+            previous.memory)
         plan_ms = 1e3 * (time.perf_counter() - start)
         replans = previous.replans + 1
         new = PlannerState(frozen(np.array(result.guidance, float)),

@@ -3,8 +3,9 @@
 :class:`PgoaMemory` holds the world-frame obstacle memory and the track memory D
 (:mod:`pgoa_drake.obstacle_memory`), the mode, and one record per concern: the holds that
 keep a decision for a while (:class:`Holds`), the progress toward the target
-(:class:`Progress`), the trap state of Sec 4.5.2 (:class:`TrapState`) and the last solve
-(:class:`SolveCache`). Every record is replaced, never modified.
+(:class:`Progress`), the trap state of Sec 4.5.2 (:class:`TrapState`), the last solve
+(:class:`SolveCache`) and, for the route strategy, the remembered map as an occupancy grid
+(:class:`~pgoa_drake.planners.route_over_memory.RouteMap`). Every record is replaced, never modified.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory
 from pgoa_drake.planners.base import EnvironmentType
 from pgoa_drake.planners.pgoa.modes import Mode
+from pgoa_drake.planners.route_over_memory import RouteMap
 
 
 @dc.dataclass(frozen=True, eq=False)
@@ -108,3 +110,5 @@ class PgoaMemory(Immutable):
     progress: Progress = Progress()
     trap: TrapState = TrapState()
     cache: SolveCache = SolveCache()
+    route_map: RouteMap | None = None
+    """The remembered map the route strategy plans over (None for the paper strategy)."""

@@ -13,6 +13,8 @@ from __future__ import annotations
 import dataclasses as dc
 import enum
 
+import numpy as np
+
 from pgoa_drake.planners.pgoa.rules import GapCandidate
 
 
@@ -37,19 +39,24 @@ class Mode(enum.IntEnum):
     """Sec 4.5.2, Eq 47: hemmed in (a trap): follow its wall."""
     BACKTRACK = 6
     """Sec 4.5.2, memory D: the target inside a trap is found: go back the way we came."""
+    ROUTE = 7
+    """Beyond the paper (the ``route`` trap strategy): the remembered map blocks the way and
+    the rules' point is off the route over it: the route's farthest visible point."""
 
 
-LOCAL_MODES = (Mode.CRUISE, Mode.APPROACH, Mode.AVOID, Mode.GAP, Mode.DETOUR)
-"""The modes chosen afresh at every replan from what is in view (no trap state)."""
+LOCAL_MODES = (Mode.CRUISE, Mode.APPROACH, Mode.AVOID, Mode.GAP, Mode.DETOUR, Mode.ROUTE)
+"""The modes chosen afresh at every replan (no trap state)."""
 TRAP_MODES = (Mode.FOLLOW_WALL, Mode.BACKTRACK)
 """The modes of the paper's trap handling (Sec 4.5.2), kept until their exit condition."""
 HOLDABLE_MODES = (Mode.AVOID, Mode.GAP, Mode.DETOUR)
 """The modes whose guidance point is held for ``goal_hold_s`` (hysteresis)."""
 
 PAPER = "paper"
-TRAP_STRATEGIES = (PAPER,)
-"""``PgoaPlannerConfig.trap_strategy`` values: ``paper`` is Sec 4.5.2 (wall following,
-then back along the memory D)."""
+ROUTE = "route"
+TRAP_STRATEGIES = (ROUTE, PAPER)
+"""``PgoaPlannerConfig.trap_strategy`` values: ``route`` follows a route over the remembered
+map whenever the rules' point is off it (:mod:`pgoa_drake.planners.route_over_memory`);
+``paper`` is Sec 4.5.2 (wall following, then back along the memory D)."""
 
 
 @dc.dataclass(frozen=True)
@@ -62,7 +69,8 @@ class Observation:
     """There was a target before this one (it is not the mission's first)."""
     blocked: bool
     """Sec 4.4(1): the next ``clear_length`` of the straight way to the target comes within
-    D_s + ``clear_margin`` of a remembered return."""
+    D_s + ``clear_margin`` of a remembered return (route strategy: or the straight line to the
+    target crosses the remembered map's blocked cells anywhere)."""
     blocked_near: bool
     """The same check over the next l_s only."""
     close: bool
@@ -94,6 +102,12 @@ class Observation:
     """Obstacles of this scan within l_s (the avoidance zones, Eq 35)."""
     gap: GapCandidate | None
     """The gap Eq 48-53 choose among the obstacles of this scan, if there is a usable one."""
+    route_point: np.ndarray | None = None
+    """Route strategy, way blocked: the farthest visible point of the route over the
+    remembered map; None with no route (or the paper strategy)."""
+    rules_on_route: bool = False
+    """The point the rules would take (held, gap or Rule 1 / 2) lies within
+    ``route_agreement_deg`` of the route point's bearing."""
 
 
 def starts_backtrack(mode: Mode, obs: Observation) -> bool:
@@ -113,6 +127,8 @@ def trap_mode(mode: Mode, obs: Observation, strategy: str = PAPER) -> Mode | Non
     """
     if strategy not in TRAP_STRATEGIES:
         raise ValueError(f"unknown trap strategy '{strategy}' (known: {', '.join(TRAP_STRATEGIES)})")
+    if strategy == ROUTE:
+        return None
     starting = starts_backtrack(mode, obs)
     if starting or mode == Mode.BACKTRACK:
         out = not obs.blocked and (obs.aligned or not obs.walled_round)
@@ -126,13 +142,24 @@ def trap_mode(mode: Mode, obs: Observation, strategy: str = PAPER) -> Mode | Non
 
 
 def next_mode(mode: Mode, obs: Observation, strategy: str = PAPER) -> Mode:
-    """The mode of this replan, from the last replan's `mode` and this replan's observation:
-    a trap mode that holds (:func:`trap_mode`); else, hemmed in with the way blocked, follow
-    the wall (Sec 4.5.2); else the local choice of :func:`local_mode` (a stall counts only
-    outside a trap: leaving one restarts the progress clock)."""
+    """The mode of this replan, from the last replan's `mode` and this replan's observation.
+
+    Route strategy: the local choice of :func:`local_mode`, unless the way is blocked, there
+    is a route over the remembered map, and the rules' choice is not AVOID or GAP with its
+    point on that route: then ROUTE. DETOUR is left for when there is no route.
+
+    Paper strategy: a trap mode that holds (:func:`trap_mode`); else, hemmed in with the way
+    blocked, follow the wall (Sec 4.5.2); else the local choice (a stall counts only outside
+    a trap: leaving one restarts the progress clock).
+    """
     kept = trap_mode(mode, obs, strategy)
     if kept is not None:
         return kept
+    if strategy == ROUTE:
+        local = local_mode(obs, stalled=obs.stalled)
+        if not obs.blocked or obs.route_point is None:
+            return local
+        return local if local in (Mode.AVOID, Mode.GAP) and obs.rules_on_route else Mode.ROUTE
     if obs.blocked and obs.hemmed:
         return Mode.FOLLOW_WALL
     from_trap = mode in TRAP_MODES or starts_backtrack(mode, obs)

@@ -27,12 +27,14 @@ import numpy as np
 from pgoa_drake import guidance_vector
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
-from pgoa_drake.planners.pgoa import program, rules
+from pgoa_drake.planners.common import scan_points
+from pgoa_drake.planners.pgoa import modes, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
 from pgoa_drake.planners.pgoa.prediction import CostWeights, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
+from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible
 from pgoa_drake.vehicle import wrap_angle
 
 
@@ -57,8 +59,17 @@ class PgoaPlannerConfig:
     k_area: float = 1.0
     """k5 of Eq 27/29 (k4 of Eq 26 is constant at a fixed speed and left out)."""
     trap_strategy: str = "paper"
-    """How traps are got out of: 'paper' (Sec 4.5.2: follow the wall, then go back along the
-    memory D)."""
+    """How traps are got out of: 'route' (beyond the paper: whenever the remembered map blocks
+    the way and the rules' point is off the route over it, the route's farthest visible
+    point) or 'paper' (Sec 4.5.2: follow the wall, then go back along the memory D)."""
+    route_cell: float = 10.0
+    """Cell of the route strategy's occupancy grid [m]."""
+    route_lookahead: float = 120.0
+    """The route's guidance point lies at most this far along it [m]."""
+    route_step: float = 5.0
+    """The route is searched for its farthest visible point every this many metres [m]."""
+    route_agreement_deg: float = 45.0
+    """The rules' point counts as on the route within this of the route point's bearing [deg]."""
     safety_margin: float = 15.0
     """The safety cost (Eq 22) acts below D_s + safety_margin; nothing remembered that close
     means nothing is close [m]."""
@@ -185,6 +196,7 @@ class PgoaPlanner:
             raise ValueError(f"planner.trap_strategy: must be one of {', '.join(TRAP_STRATEGIES)}, "
                              f"got '{config.trap_strategy}'")
         self.config = config
+        self.bounds = tuple(scenario.world.bounds)
         self.auv = scenario.auv
         self.sonar = scenario.sonar
         self.perception_config = scenario.perception
@@ -194,17 +206,21 @@ class PgoaPlanner:
                                    safety_margin=c.safety_margin, l_s=p.l_s, l_d=p.l_d, mu=p.mu)
         self._guide = {Mode.CRUISE: self._cruise, Mode.APPROACH: self._approach, Mode.AVOID: self._avoid,
                        Mode.GAP: self._gap, Mode.DETOUR: self._detour, Mode.FOLLOW_WALL: self._follow_wall,
-                       Mode.BACKTRACK: self._backtrack}
+                       Mode.BACKTRACK: self._backtrack, Mode.ROUTE: self._route}
 
     def initial_memory(self) -> PgoaMemory:
-        return PgoaMemory(ObstacleMemory(horizon_s=self.config.memory_horizon_s), TrackMemory())
+        c = self.config
+        route_map = (RouteMap.empty(self.bounds, c.route_cell, self.auv.safety_distance)
+                     if c.trap_strategy == modes.ROUTE else None)
+        return PgoaMemory(ObstacleMemory(horizon_s=c.memory_horizon_s), TrackMemory(), route_map=route_map)
 
     # -- the replan -------------------------------------------------------------------------
-    def plan(self, t, state, perception, ranges, target, memory: PgoaMemory) -> PlanResult:
+    def plan(self, t, state, perception, target, memory: PgoaMemory) -> PlanResult:
         pos, psi, u = np.asarray(state[:2], float), float(state[2]), float(state[3])
-        returns = [o.points for o in perception.obstacles]
-        obstacles = memory.obstacles.updated(np.concatenate(returns) if returns else np.zeros((0, 2)), t)
-        mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi))
+        returns = scan_points(perception)
+        obstacles = memory.obstacles.updated(returns, t)
+        mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi),
+                         route_map=None if memory.route_map is None else memory.route_map.updated(returns))
         scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, self._relevant_points(obstacles, pos, u),
                            perception)
         mode, obs, mem = self.step_mode(scene, mem)
@@ -212,8 +228,9 @@ class PgoaPlanner:
         n_obs = perception.n_obstacles
         if mode == Mode.CRUISE:
             g = guidance_vector.point(scene.target, pos, self.auv.cruise_speed)
-            return PlanResult(g, self._unsolved(mem, g, t), status=-1, env_type=decision.env, n_obstacles=n_obs)
-        return self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs)
+            return PlanResult(g, self._unsolved(mem, g, t), status=-1, env_type=decision.env, n_obstacles=n_obs,
+                              mode=int(mode))
+        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs), mode=int(mode))
 
     @staticmethod
     def scene(t, pose, target, near, perception) -> Scene:
@@ -266,6 +283,8 @@ class PgoaPlanner:
         pos, near, t = scene.pos, scene.near, scene.t
         width = a.safety_distance + c.clear_margin
         blocked = rules.path_blocked(near, pos, scene.target, width, c.clear_length)
+        if mem.route_map is not None:   # the remembered map may block the way beyond clear_length
+            blocked = blocked or mem.route_map.segment_blocked(pos, scene.target)
         nearest = float(np.min(np.hypot(*(near - pos).T))) if len(near) else math.inf
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
@@ -284,9 +303,41 @@ class PgoaPlanner:
                    stalled=mem.progress.stalled(t, scene.distance, blocked, c.progress_step, c.follow_after_s),
                    held=self._held_mode(scene, mem.holds))
         in_zone = [o for o in scene.perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
-        return Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
-                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
-                           n_in_zone=len(in_zone), gap=self._choose_gap(scene))
+        obs = Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
+                          trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
+                          n_in_zone=len(in_zone), gap=self._choose_gap(scene))
+        if mem.route_map is None or not blocked:
+            return obs
+        point = self._route_point(scene, mem.route_map, nearest)
+        if point is None:
+            return obs
+        rule = self._rule_point(scene, obs, mem)
+        agree = rule is not None and abs(wrap_angle(rules.bearing_of(rule, scene.pose) - rules.bearing_of(
+            point, scene.pose))) <= math.radians(c.route_agreement_deg)
+        return dc.replace(obs, route_point=point, rules_on_route=bool(agree))
+
+    def _route_point(self, scene: Scene, route_map: RouteMap, nearest: float) -> np.ndarray | None:
+        """The farthest point of the route over the remembered map that the AUV sees keeping
+        D_s (or, already closer, its clearance less clearance_relax); the route's first point
+        if none; None if there is no route."""
+        c = self.config
+        route = route_map.route(scene.pos, scene.target)
+        if route is None:
+            return None
+        clearance = max(0.0, min(self.auv.safety_distance, nearest - c.clearance_relax))
+        seen = farthest_visible(route, scene.pos, scene.near, clearance, lookahead=c.route_lookahead,
+                                step=c.route_step)
+        return route[1] if seen is None else seen[0]
+
+    def _rule_point(self, scene: Scene, obs: Observation, mem: PgoaMemory) -> np.ndarray | None:
+        """The guidance point the rules would take this replan: the held one, the gap's, or
+        Rule 1 / 2's past the nearest obstacle in the zones; None with only remembered ones."""
+        held = modes.local_mode(obs, stalled=obs.stalled)
+        if held == obs.held:
+            return mem.holds.goal
+        if held in (Mode.GAP, Mode.AVOID):
+            return self._guide[held](scene, obs, mem)[0].goal
+        return None
 
     def _transition_actions(self, scene: Scene, obs: Observation, mem: PgoaMemory, mode: Mode) -> PgoaMemory:
         """What this replan's transition does to the memory (``docs/pgoa_state_machine.md``):
@@ -391,6 +442,12 @@ class PgoaPlanner:
         holds = dc.replace(h, side=side, side_until=t + self.config.side_hold_s
                            if side != h.side or t >= h.side_until else h.side_until)
         return decision, dc.replace(mem, holds=self._hold(t, mode, decision, holds))
+
+    def _route(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """Beyond the paper: the farthest visible point of the route over the remembered map."""
+        env = (EnvironmentType.VORTEX if obs.walled_round else
+               EnvironmentType.DENSE if obs.n_in_zone >= 2 else EnvironmentType.SIMPLE)
+        return Decision(env, obs.route_point, 0), mem
 
     def _follow_wall(self, scene: Scene, obs: Observation, mem: PgoaMemory):
         side = mem.trap.follow_side
