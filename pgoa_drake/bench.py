@@ -2,7 +2,7 @@
 
 ``pgoa bench --kinds simple,dense,vortex --planners pgoa,apf,pso,dwa --seeds 1-100`` writes
 
-- ``episodes.csv``: one row per episode, every metric of DESIGN.md sec 4 plus ``kind``,
+- ``episodes.csv``: one row per episode, every metric of docs/design.md sec 4 plus ``kind``,
   ``planner``, ``seed`` and ``error`` (the message of an episode that raised; its outcome
   is ``error`` and the bench goes on), and the worker's process id and resident memory
   after the episode. Rows are sorted by (kind, planner, seed), so the file is the same
@@ -11,7 +11,7 @@
 - ``summary.csv`` and ``summary.md``: per kind and planner (:func:`summarise`).
 
 Episodes run in a local ``multiprocessing`` spawn pool whose workers are recycled every
-:data:`EPISODES_PER_WORKER` episodes by default (pydrake Python systems are never freed, DESIGN.md sec 6),
+:data:`EPISODES_PER_WORKER` episodes by default (pydrake Python systems are never freed, docs/design.md sec 6),
 or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Workers receive
 plain tuples (kind, planner, seed, scenario path, scenario YAML text, duration), never
 pydrake objects. Start Dask workers with ``dask worker ADDRESS --lifetime 30m
@@ -56,7 +56,7 @@ def all_kinds() -> list[str]:
     return list(KINDS) + list(FAMILIES)
 EPISODES_PER_WORKER = 10
 """Default episodes a local worker runs before it is replaced: pydrake never frees a Python
-system, so a worker's memory grows with every episode it runs (DESIGN.md sec 6)."""
+system, so a worker's memory grows with every episode it runs (docs/design.md sec 6)."""
 EPISODE_WALL_LIMIT_S = 900.0
 """Default wall-time limit of one episode: it becomes an ``error`` row, the bench goes on.
 Episodes take 1-30 s; the limit only catches a hang."""

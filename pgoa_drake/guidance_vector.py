@@ -1,4 +1,4 @@
-"""The `guidance` vector every planner outputs and `LosGuidance` follows (DESIGN.md sec 1).
+"""The `guidance` vector every planner outputs and `LosGuidance` follows (docs/design.md sec 1).
 
 Layout: ``[mode, px, py, cx, cy, radius, direction, speed]``.
 

@@ -1,4 +1,4 @@
-"""Episode metrics (DESIGN.md sec 4), from logged arrays. One definition for CLI, bench, tests.
+"""Episode metrics (docs/design.md sec 4), from logged arrays. One definition for CLI, bench, tests.
 
 The oracle metrics are added by :func:`pgoa_drake.simulation.run_episode` through
 :func:`pgoa_drake.oracle.episode_oracle_metrics`: ``oracle_length_m`` (the known-map shortest
@@ -102,7 +102,7 @@ def percentile(values: np.ndarray, q: float) -> float:
 def episode_metrics(t: np.ndarray, state: np.ndarray, clearance: np.ndarray,
                     plan_ms: np.ndarray, *, outcome: str, safety_distance: float,
                     wall_s: float) -> dict:
-    """Every non-oracle metric of DESIGN.md sec 4 from the logs of one episode.
+    """Every non-oracle metric of docs/design.md sec 4 from the logs of one episode.
 
     `state` is (N, 4) [x, y, psi, u] sampled at `t`; `clearance` (N,) is the distance from the
     AUV centre to the nearest true obstacle boundary; `plan_ms` the per-replan times.

@@ -1,7 +1,7 @@
 """World-frame memory of sonar returns, shared by every planner that needs one.
 
 Obstacles leave the 120 deg fan while the AUV passes them; a planner that forgets them
-turns back into them (DESIGN.md sec 5). This keeps the returns of the last
+turns back into them (docs/design.md sec 5). This keeps the returns of the last
 ``horizon_s`` seconds, thinned to one per ``cell`` x ``cell`` grid cell (the newest), and at
 most ``max_points`` of them. It generalises the paper's memory unit D (Sec 4.5.2), which
 keeps the travelled positions and headings: that part is :class:`TrackMemory`.

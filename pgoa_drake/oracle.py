@@ -1,4 +1,4 @@
-"""The known-map oracle: the shortest path that keeps the safety distance D_s (DESIGN.md sec 4).
+"""The known-map oracle: the shortest path that keeps the safety distance D_s (docs/design.md sec 4).
 
 Given the true obstacle polygons, the start and the mission's waypoints in order, the
 oracle is the shortest polyline from the start through each waypoint's *goal region* in

@@ -77,7 +77,7 @@ Obstacle = Union[PolygonObstacle, WallObstacle, VortexObstacle]
 
 @dc.dataclass
 class RandomObstacles:
-    """Random convex obstacles about the start-to-first-waypoint line (DESIGN.md sec 3)."""
+    """Random convex obstacles about the start-to-first-waypoint line (docs/design.md sec 3)."""
 
     kind: str = "convex"
     count: int = 7

@@ -186,7 +186,7 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     clearance = built.world.clearance(log["state"][:, :2])
     result = metrics.episode_metrics(log["t"], log["state"], clearance, plan_ms, outcome=outcome,
                                      safety_distance=resolved.auv.safety_distance, wall_s=wall_s)
-    # The known-map oracle (DESIGN.md sec 4): oracle_length_m, path_length_ratio, and
+    # The known-map oracle (docs/design.md sec 4): oracle_length_m, path_length_ratio, and
     # oracle_error (None, or why the oracle is undefined, e.g. a start within D_s).
     oracle_result, oracle_path = oracle.episode_oracle_metrics(
         resolved, built.world.polygons, result["path_length_m"])

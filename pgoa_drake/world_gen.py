@@ -1,6 +1,6 @@
 """Obstacle geometry from scenario specs: polygons, buffered walls, the vortex, random fields.
 
-Random convex fields follow DESIGN.md sec 3: obstacles are placed about the start-target
+Random convex fields follow docs/design.md sec 3: obstacles are placed about the start-target
 line so that the straight line is blocked (the first ``blocking`` obstacles straddle it),
 start and target stay clear, and neighbours keep ``min_gap`` between them so a gap is
 never closed by accident (an overlap would make a concave trap the scenario did not ask
@@ -66,7 +66,7 @@ def random_convex_field(rng: np.random.Generator, count: int, size_range, start,
                         bounds, *, blocking: int, min_gap: float, keep_clear: float,
                         spread: float, vertices_range=(5, 9), existing=(),
                         max_attempts: int = 20000) -> list[np.ndarray]:
-    """`count` convex obstacles about the segment start-target (DESIGN.md sec 3).
+    """`count` convex obstacles about the segment start-target (docs/design.md sec 3).
 
     The first `blocking` straddle the segment (their centre lies within 0.5 x radius of it,
     and a candidate the segment misses is drawn again); the rest

@@ -1,4 +1,4 @@
-"""Metric definitions (DESIGN.md sec 4) on hand-made logs."""
+"""Metric definitions (docs/design.md sec 4) on hand-made logs."""
 
 import math
 

@@ -8,7 +8,7 @@ Variables: the heading rates r_0 .. r_{N-1} (see :mod:`.prediction`). Constraint
     feasible and may only open the distance);
 (c) R <= R_max on the avoidance side: the first turn is at least as tight as u / R_max.
 Cost value and gradient come from one numpy callback, handed to Drake as an AutoDiff
-scalar (DESIGN.md sec 5); the solver is warm-started and its iterations are capped.
+scalar (docs/design.md sec 5); the solver is warm-started and its iterations are capped.
 """
 
 from __future__ import annotations
