@@ -464,14 +464,15 @@ class PgoaPlanner:
 
     # -- the rules' helpers -------------------------------------------------------------------
     def _choose_gap(self, scene: Scene):
-        """Eq 48-53 over this scan's obstacles (two or more), or None."""
+        """Eq 48-53 over this scan's obstacles in the avoidance zones (Sec 4.5.3: two or more
+        in view "that suit the range requirements for obstacle avoidance"), or None."""
         a, c = self.auv, self.config
-        in_view = list(scene.perception.obstacles)
-        if len(in_view) < 2:
+        in_zone = [o for o in scene.perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
+        if len(in_zone) < 2:
             return None
         # Room for half the safety distance on each side plus the hull, or it is not a gap.
         min_width = max(4.0 * a.length, a.safety_distance + 2.0 * a.length)
-        return rules.choose_gap(rules.gap_candidates(in_view, scene.pose, offset=c.edge_offset),
+        return rules.choose_gap(rules.gap_candidates(in_zone, scene.pose, offset=c.edge_offset),
                                 scene.target_bearing, a.length, c.gamma_c, 0.5 * self.sonar.fov, min_width)
 
     def _simple_goal(self, ob, pose, side) -> np.ndarray:
