@@ -112,3 +112,32 @@ def test_every_mode_is_local_or_trap_and_unknown_strategies_are_refused():
     assert set(LOCAL_MODES) | set(TRAP_MODES) == set(Mode)
     with pytest.raises(ValueError, match="trap strategy"):
         next_mode(Mode.CRUISE, CLEAR, "wander")
+
+
+# -- the route strategy ---------------------------------------------------------------------------
+ROUTE_POINT = np.array([0.0, 100.0])
+
+
+@pytest.mark.parametrize("o, mode", [
+    (CLEAR, Mode.CRUISE),                                                         # clear: as the paper
+    (obs(close=True, route_point=ROUTE_POINT), Mode.APPROACH),
+    (obs(BLOCKED, route_point=ROUTE_POINT), Mode.ROUTE),                          # only remembered returns
+    (obs(BLOCKED), Mode.DETOUR),                                                   # no route on the map
+    (obs(BLOCKED, n_in_zone=1, route_point=ROUTE_POINT, rules_on_route=True), Mode.AVOID),
+    (obs(BLOCKED, n_in_zone=1, route_point=ROUTE_POINT), Mode.ROUTE),             # the rule's side is off the route
+    (obs(BLOCKED, n_in_zone=2, gap=GAP, route_point=ROUTE_POINT, rules_on_route=True), Mode.GAP),
+    (obs(BLOCKED, n_in_zone=2, gap=GAP, route_point=ROUTE_POINT), Mode.ROUTE),
+    (obs(BLOCKED, held=Mode.DETOUR, route_point=ROUTE_POINT, rules_on_route=True), Mode.ROUTE),
+    (obs(BLOCKED, n_in_zone=1, hemmed=True, route_point=ROUTE_POINT, rules_on_route=True), Mode.AVOID),
+], ids=["clear", "close", "remembered_only", "no_route", "rules_on_route", "rules_off_route", "gap_on_route",
+        "gap_off_route", "held_detour", "hemmed_is_no_trap"])
+def test_route_strategy(o, mode):
+    for before in Mode:
+        assert next_mode(before, o, "route") == mode
+
+
+def test_the_route_strategy_never_enters_a_trap_mode():
+    for o in (obs(BLOCKED, new_target=True, had_target=True, walled_round=True, route_point=ROUTE_POINT),
+              obs(BLOCKED, hemmed=True, route_point=ROUTE_POINT)):
+        assert trap_mode(Mode.FOLLOW_WALL, o, "route") is None
+        assert next_mode(Mode.FOLLOW_WALL, o, "route") == Mode.ROUTE

@@ -262,3 +262,33 @@ def test_escape_goes_back_until_out_of_the_trap(wall_deg, target, escape_index, 
     assert new_mode == mode
     if mode == Mode.BACKTRACK:
         assert new.trap.entry_index == entry_index
+
+
+def _u_memory(planner):
+    """A remembered U opening towards +x (base at x = -100, arms to x = 300, 200 m wide), the
+    AUV inside it heading for the base, the target 300 m behind the base."""
+    from pgoa_drake.planners.route_over_memory import RouteMap
+
+    def wall(a, b):
+        return np.asarray(a, float) + np.linspace(0.0, 1.0, 200)[:, None] * (np.asarray(b, float) - a)
+
+    u = np.vstack([wall((-100, -100), (-100, 100)), wall((-100, 100), (300, 100)), wall((-100, -100), (300, -100))])
+    mem = planner.initial_memory()
+    return u, dc.replace(mem, obstacles=mem.obstacles.updated(u, 0.0), route_map=mem.route_map.updated(u))
+
+
+def test_route_strategy_leaves_a_u_by_its_mouth():
+    scenario = dc.replace(SCENARIO, world=dc.replace(SCENARIO.world, bounds=[-1000.0, -1000.0, 1000.0, 1000.0]))
+    planner = make_planner(PgoaPlannerConfig(trap_strategy="route"), scenario)
+    u, mem = _u_memory(planner)
+    state = np.array([0.0, 0.0, math.pi, 2.0])                           # heading for the base
+    scene = planner.scene(0.0, state[:3], [-400.0, 0.0], planner._relevant_points(mem.obstacles, state[:2], 2.0),
+                          EMPTY)
+    mode, obs, new = planner.step_mode(scene, mem)
+    assert obs.blocked and mode == Mode.ROUTE
+    decision, _ = planner.guide(mode, scene, obs, new)
+    assert decision.goal[0] > 50.0 and abs(decision.goal[1]) < 100.0 - planner.auv.safety_distance   # towards the mouth
+    # The paper strategy, on the same map, passes the base on its least-turn side instead.
+    paper = make_planner(PgoaPlannerConfig(trap_strategy="paper"), scenario)
+    mem = dc.replace(paper.initial_memory(), obstacles=mem.obstacles)
+    assert paper.step_mode(scene, mem)[0] == Mode.DETOUR
