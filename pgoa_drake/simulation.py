@@ -123,7 +123,10 @@ class EpisodeMonitor:
     """Simulator monitor: ends the episode on collision, mission done, stuck or leaving the world.
 
     Collision: the AUV disc (radius l_o / 2) touches the true geometry. Checked after every
-    step, so the recorded outcome is the first that happened.
+    step, so the recorded outcome is the first that happened; the distance to the nearest
+    obstacle is only recomputed once the AUV could have covered the last one (at most
+    max_speed plus the current's speed), which gives the same outcome at a fraction of the
+    cost in open water.
     """
 
     def __init__(self, built: EpisodeDiagram, root_context):
@@ -132,13 +135,26 @@ class EpisodeMonitor:
         self._auv_ctx = s["auv"].GetMyContextFromRoot(root_context)
         self._mission_ctx = s["mission"].GetMyContextFromRoot(root_context)
         self._planner_ctx = s["planner"].GetMyContextFromRoot(root_context)
-        self._radius = 0.5 * built.scenario.auv.length
+        auv = built.scenario.auv
+        self._radius = 0.5 * auv.length
+        self._top_speed = auv.max_speed + float(np.hypot(*auv.current))
+        self._next_clearance_t = -math.inf
         self.outcome: str | None = None
+
+    def _collided(self, t: float, x: float, y: float) -> bool:
+        if t < self._next_clearance_t:
+            return False
+        gap = self.built.world.clearance_at(x, y) - self._radius
+        if gap <= 0.0:
+            return True
+        # No contact before the AUV has covered the gap at its top speed (a step's margin).
+        self._next_clearance_t = t + gap / self._top_speed - self.built.scenario.auv.dt
+        return False
 
     def __call__(self, root_context):
         s = self.built.systems
         state = AuvState(s["auv"].GetOutputPort("state").Eval(self._auv_ctx))
-        if self.built.world.clearance_at(state.x, state.y) <= self._radius:
+        if self._collided(root_context.get_time(), state.x, state.y):
             self.outcome = "collision"
         elif MissionStatus(s["mission"].GetOutputPort("mission_status").Eval(self._mission_ctx)).done > 0.5:
             self.outcome = "reached"
