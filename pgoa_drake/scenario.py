@@ -99,7 +99,12 @@ class RandomObstacles:
 @dc.dataclass
 class WorldConfig:
     bounds: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 2000.0, 2000.0])
-    """xmin, ymin, xmax, ymax [m] (Sec 3.1: 2000 m x 2000 m)."""
+    """xmin, ymin, xmax, ymax [m] (Sec 3.1: 2000 m x 2000 m). Leaving them ends an episode
+    as out_of_bounds."""
+    geofence_inside: Optional[float] = 5.0
+    """The bounds are the operating area, known before the mission: every planner remembers
+    the stretch of them within sonar range as a wall D_s - geofence_inside outside them, so
+    that keeping D_s keeps it this far inside [m]. Unset (null): no geofence."""
 
 
 @dc.dataclass
@@ -323,6 +328,8 @@ def validate_scenario(s: Scenario) -> None:
     _positive("planner.replan_period", s.planner.replan_period)
     if hasattr(s.planner, "speed"):
         _positive("planner.speed", s.planner.speed)
+    if s.world.geofence_inside is not None:
+        _non_negative("world.geofence_inside", s.world.geofence_inside)
     b = s.world.bounds
     if len(b) != 4 or not (b[0] < b[2] and b[1] < b[3]):
         raise ScenarioError("world.bounds", f"must be [xmin, ymin, xmax, ymax] with min < max, got {b}")

@@ -67,3 +67,30 @@ def test_every_registered_planner_satisfies_the_contract():
         assert planner.config.replan_period > 0
     with pytest.raises(TypeError, match="Planner contract"):
         PlannerSystem(object(), 3.5)
+
+
+def test_geofence_points_lie_outside_the_bounds_by_d_s_less_the_margin():
+    from pgoa_drake.planners.common import geofence_points
+
+    # 30 m from the left bound: the fence at x = -(25 - 5) = -20 is 50 m away, so it shows
+    # over y = 1000 +- sqrt(80^2 - 50^2) = 1000 +- 62.4 m, every 4 m.
+    pts = geofence_points((0.0, 0.0, 2000.0, 2000.0), 5.0, 25.0, (30.0, 1000.0), 80.0)
+    assert np.all(pts[:, 0] == -20.0)
+    assert pts[:, 1].min() == 940.0 and pts[:, 1].max() == 1060.0 and len(pts) == 31
+    corner = geofence_points((0.0, 0.0, 2000.0, 2000.0), 5.0, 25.0, (30.0, 30.0), 80.0)
+    assert set(np.unique(corner[:, 0] == -20.0)) == {True, False}         # both edges of the corner
+    assert len(geofence_points((0.0, 0.0, 2000.0, 2000.0), 5.0, 25.0, (1000.0, 1000.0), 80.0)) == 0
+    assert len(geofence_points((0.0, 0.0, 2000.0, 2000.0), None, 25.0, (30.0, 1000.0), 80.0)) == 0
+
+
+def test_every_planner_that_remembers_also_remembers_the_geofence():
+    from pgoa_drake.perception import perceive
+    from pgoa_drake.scenario import Scenario
+
+    scenario = Scenario()
+    state = np.array([30.0, 1000.0, 0.0, 2.0])                 # 30 m inside the left bound
+    p = perceive(np.zeros(scenario.sonar.n_beams), state[:3], scenario.sonar, scenario.perception)
+    for name in ("pgoa", "apf", "pso", "dwa", "route"):
+        planner = make_planner(default_planner_config(name), scenario)
+        memory = planner.plan(0.0, state, p, np.array([1000.0, 1000.0]), planner.initial_memory()).memory
+        assert len(memory.obstacles) > 0 and memory.obstacles.points[:, 0].max() < 0.0, name

@@ -133,7 +133,7 @@ class ApfPlanner:
              memory: ApfMemory) -> PlanResult:
         cfg, auv = self.config, self.ctx.auv
         x, y, psi, _ = (float(v) for v in state)
-        obstacles = remember(memory.obstacles, perception, t)
+        obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))
         near = obstacles.near((x, y), cfg.influence_distance)
         pushing = sector_nearest((x, y), near, math.radians(cfg.sector_deg))
         side = memory.side if len(pushing) else 0.0

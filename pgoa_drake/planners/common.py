@@ -32,6 +32,37 @@ class BaselinePlannerConfig:
     """What counts as progress: the distance to the target dropping by this much [m]."""
 
 
+GEOFENCE_SPACING = 4.0
+"""Spacing of the geofence's points along the bounds [m] (PGOA's solve_cell)."""
+
+
+def geofence_points(bounds, inside: float | None, safety_distance: float, position,
+                    radius: float) -> np.ndarray:
+    """The stretch of the world's bounds within `radius` of `position`, as points every
+    GEOFENCE_SPACING metres on the bounds pushed `safety_distance - inside` outwards: a
+    planner that keeps D_s from them stays `inside` metres inside the world. None of them
+    with `inside` None (no geofence)."""
+    if inside is None:
+        return np.zeros((0, 2))
+    xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+    out = safety_distance - inside
+    x0, y0 = float(position[0]), float(position[1])
+    parts = []
+    for fixed, axis, lo, hi, centre, along in ((xmin - out, 0, ymin - out, ymax + out, x0, y0),
+                                               (xmax + out, 0, ymin - out, ymax + out, x0, y0),
+                                               (ymin - out, 1, xmin - out, xmax + out, y0, x0),
+                                               (ymax + out, 1, xmin - out, xmax + out, y0, x0)):
+        gap = abs(fixed - centre)
+        if gap > radius:
+            continue
+        half = math.sqrt(radius * radius - gap * gap)
+        s = np.arange(math.ceil(max(lo, along - half) / GEOFENCE_SPACING),
+                      math.floor(min(hi, along + half) / GEOFENCE_SPACING) + 1) * GEOFENCE_SPACING
+        pts = np.column_stack([np.full(len(s), fixed), s]) if axis == 0 else np.column_stack([s, np.full(len(s), fixed)])
+        parts.append(pts)
+    return np.concatenate(parts) if parts else np.zeros((0, 2))
+
+
 @dc.dataclass(frozen=True)
 class PlannerContext:
     """The parts of a scenario a planner uses (defaults when built without one)."""
@@ -40,12 +71,21 @@ class PlannerContext:
     sonar: SonarConfig
     perception: PerceptionConfig
     seed: int
+    bounds: tuple = (0.0, 0.0, 2000.0, 2000.0)
+    geofence_inside: float | None = None
+    """See ``WorldConfig.geofence_inside`` (None: no geofence)."""
 
     @staticmethod
     def of(scenario) -> "PlannerContext":
         if scenario is None:
             return PlannerContext(AuvConfig(), SonarConfig(), PerceptionConfig(), 0)
-        return PlannerContext(scenario.auv, scenario.sonar, scenario.perception, int(scenario.seed))
+        return PlannerContext(scenario.auv, scenario.sonar, scenario.perception, int(scenario.seed),
+                              tuple(scenario.world.bounds), scenario.world.geofence_inside)
+
+    def fence(self, position) -> np.ndarray:
+        """The geofence's points within sonar range of `position` (:func:`geofence_points`)."""
+        return geofence_points(self.bounds, self.geofence_inside, self.auv.safety_distance, position,
+                               self.sonar.range)
 
 
 def scan_points(perception) -> np.ndarray:
@@ -57,9 +97,13 @@ def scan_points(perception) -> np.ndarray:
     return np.concatenate(pts) if pts else np.zeros((0, 2))
 
 
-def remember(memory: ObstacleMemory, perception, t: float) -> ObstacleMemory:
-    """`memory` with this scan's returns added (a new value; the old one is unchanged)."""
-    return memory.updated(scan_points(perception), t)
+def remember(memory: ObstacleMemory, perception, t: float, fence=None) -> ObstacleMemory:
+    """`memory` with this scan's returns (and the geofence's points near the AUV, `fence`)
+    added (a new value; the old one is unchanged)."""
+    points = scan_points(perception)
+    if fence is not None and len(fence):
+        points = np.concatenate([points, fence])
+    return memory.updated(points, t)
 
 
 def cruise_or_avoid(nearest: float, auv: AuvConfig, caution_distance: float) -> float:

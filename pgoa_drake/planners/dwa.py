@@ -151,7 +151,7 @@ class DwaPlanner:
         cfg, auv = self.config, self.ctx.auv
         x, y, psi, _ = (float(v) for v in state)
         p = np.array([x, y])
-        obstacles = remember(memory.obstacles, perception, t)
+        obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))
         near = obstacles.near(p, cfg.horizon_m + cfg.clearance_cap)
         nearest = float(np.hypot(*(near - p).T).min()) if len(near) else math.inf
         speeds, rates = self.window(nearest)

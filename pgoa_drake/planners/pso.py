@@ -256,7 +256,7 @@ class PsoPlanner:
         x, y, psi, _ = (float(v) for v in state)
         p = np.array([x, y])
         tgt = np.asarray(target, float)[:2]
-        obstacles = remember(memory.obstacles, perception, t)
+        obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))
         near = obstacles.near(p, sonar.range + auv.safety_distance)
         progress = memory.progress.updated(t, p, tgt, cfg.stuck_progress_m)
         stuck = progress.stuck(t, cfg.stuck_window_s)
