@@ -18,13 +18,15 @@ from pgoa_drake.planners.pgoa import rules
 from pgoa_drake.planners.pgoa.memory import Progress, TrapState
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import Fallback, PgoaPlannerConfig
-from pgoa_drake.scenario import Scenario, StartConfig, Waypoint, load_scenario
+from pgoa_drake.scenario import Scenario, StartConfig, Waypoint, WorldConfig, load_scenario
 from pgoa_drake.signals import MissionStatus, PlannerDiagnostics
 from pgoa_drake.simulation import run_episode
 from pgoa_drake.systems.planner_system import PlannerSystem
 from pgoa_drake.world import World
 
-SCENARIO = Scenario(sonar=dc.replace(Scenario().sonar, noise_std_per_m=0.0))
+SCENARIO = Scenario(sonar=dc.replace(Scenario().sonar, noise_std_per_m=0.0),
+                    world=WorldConfig([-1000.0, -1000.0, 1000.0, 1000.0]))
+"""Noise-free sonar; the AUV at the origin, in the middle of the world."""
 STATE = np.array([0.0, 0.0, 0.0, 2.0])
 TARGET = np.array([500.0, 0.0])
 
@@ -64,21 +66,30 @@ def test_simple_obstacle_is_avoided_on_the_rule_side(obstacle, turn):
 
 
 def test_dense_field_goes_through_the_chosen_gap():
-    # Two boxes across the way with a 36 m gap between them, both within l_s = 60 m.
+    # Two boxes across the way with a 60 m gap between them, both within l_s = 60 m.
     planner = make_planner(PgoaPlannerConfig(), SCENARIO)
-    polys = (box(45, 18, 55, 40), box(45, -40, 55, -18))
+    polys = (box(45, 30, 55, 52), box(45, -52, 55, -30))
     ranges, p = perception_of(*polys)
     assert p.n_obstacles == 2
     cands = rules.gap_candidates(list(p.obstacles), STATE[:3], offset=PgoaPlannerConfig().edge_offset)
     best = rules.choose_gap(cands, 0.0, SCENARIO.auv.length, 0.5, SCENARIO.sonar.fov / 2)
     assert math.isfinite(best.width) and abs(best.point[1]) < 1.0     # the middle gap, dead ahead
     res = planner.plan(0.0, STATE, p, TARGET, planner.initial_memory())
-    assert res.env_type == EnvironmentType.DENSE
-    # The predicted path threads the gap: it crosses x = 50 between the boxes, clear of both.
+    assert res.env_type == EnvironmentType.DENSE and res.mode == Mode.GAP
+    # The predicted path threads the gap: it crosses x = 50 between the boxes, keeping D_s.
     pred = res.predicted
     k = int(np.argmax(pred[:, 0] > 50.0))
-    assert abs(pred[k, 1]) < 18.0 - 5.0
-    assert World(list(polys)).clearance(pred).min() >= 0.5 * SCENARIO.auv.safety_distance
+    assert abs(pred[k, 1]) < 30.0 - SCENARIO.auv.safety_distance + 1.0
+    assert World(list(polys)).clearance(pred).min() >= SCENARIO.auv.safety_distance - 0.5
+
+
+def test_a_gap_too_narrow_to_keep_the_safety_distance_is_not_taken():
+    """Eq 51 would take a 36 m gap (over 4 l_o), but through it D_s cannot be kept on both
+    sides (Sec 4.4(2)): of Eq 48's candidates only those past the outer edges are left."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    ranges, p = perception_of(box(45, 18, 55, 40), box(45, -40, 55, -18))
+    res = planner.plan(0.0, STATE, p, TARGET, planner.initial_memory())
+    assert res.mode == Mode.GAP and abs(res.memory.holds.goal[1]) > 40.0
 
 
 @pytest.mark.parametrize("previous, expected", [(True, Fallback.PREVIOUS_PLAN), (False, Fallback.RULE_POINT)])
@@ -278,17 +289,24 @@ def _u_memory(planner):
 
 
 def test_route_strategy_leaves_a_u_by_its_mouth():
-    scenario = dc.replace(SCENARIO, world=dc.replace(SCENARIO.world, bounds=[-1000.0, -1000.0, 1000.0, 1000.0]))
+    scenario = SCENARIO
     planner = make_planner(PgoaPlannerConfig(trap_strategy="route"), scenario)
     u, mem = _u_memory(planner)
-    state = np.array([0.0, 0.0, math.pi, 2.0])                           # heading for the base
-    scene = planner.scene(0.0, state[:3], [-400.0, 0.0], planner._relevant_points(mem.obstacles, state[:2], 2.0),
-                          EMPTY)
-    mode, obs, new = planner.step_mode(scene, mem)
-    assert obs.blocked and mode == Mode.ROUTE
-    decision, _ = planner.guide(mode, scene, obs, new)
-    assert decision.goal[0] > 50.0 and abs(decision.goal[1]) < 100.0 - planner.auv.safety_distance   # towards the mouth
-    # The paper strategy, on the same map, passes the base on its least-turn side instead.
+
+    def guidance(psi):
+        state = np.array([0.0, 0.0, psi, 2.0])
+        near = planner._relevant_points(mem.obstacles, state[:2], 2.0)
+        scene = planner.scene(0.0, state[:3], [-400.0, 0.0], near, EMPTY)
+        mode, obs, new = planner.step_mode(scene, mem)
+        assert obs.blocked and mode == Mode.ROUTE
+        return scene, planner.guide(mode, scene, obs, new)[0].goal
+
+    # Facing the mouth: the route's farthest point in view, towards the mouth.
+    _, goal = guidance(0.0)
+    assert goal[0] > 50.0 and abs(goal[1]) < 100.0 - planner.auv.safety_distance
+    # Facing the base: the route is behind, out of view: the fan's edge, to turn round.
+    scene, goal = guidance(math.pi)
+    assert abs(abs(rules.bearing_of(goal, scene.pose)) - 0.5 * SCENARIO.sonar.fov) < 1e-9
+    # The paper strategy, on the same map, passes the base round its least-turn side instead.
     paper = make_planner(PgoaPlannerConfig(trap_strategy="paper"), scenario)
-    mem = dc.replace(paper.initial_memory(), obstacles=mem.obstacles)
-    assert paper.step_mode(scene, mem)[0] == Mode.DETOUR
+    assert paper.step_mode(scene, dc.replace(paper.initial_memory(), obstacles=mem.obstacles))[0] == Mode.DETOUR

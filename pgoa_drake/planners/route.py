@@ -63,7 +63,7 @@ class RoutePlanner:
              memory: RouteMemory) -> PlanResult:
         cfg, auv = self.config, self.ctx.auv
         pos = np.asarray(state[:2], float)
-        returns = scan_points(perception)
+        returns = np.concatenate([scan_points(perception), self.ctx.fence(pos)])
         obstacles = memory.obstacles.updated(returns, t)
         route_map = memory.route_map.updated(returns)
         near = obstacles.near(pos, cfg.lookahead + auv.safety_distance)

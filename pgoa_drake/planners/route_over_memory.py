@@ -7,9 +7,12 @@ vehicle then always gets out of a trap, whatever its shape: every replan either 
 route that stays open or learns a blocked cell, and there are finitely many cells.
 
 :class:`RouteMap` is an occupancy grid over the world's bounds. A cell is blocked once its
-centre has come within ``inflation`` (D_s) of a sonar return; returns are never forgotten
-(obstacles do not move here). :meth:`RouteMap.route` is an 8-connected A* over the free
-cells (python-tcod's libtcod A*, in C: under half a millisecond on a 200 x 200 grid).
+centre has come within ``inflation`` (D_s) of a sonar return, and costs ``margin_cost``
+times a free cell within a further ``margin`` (so routes keep to the middle of a passage
+and take a narrow one only when it saves that much); returns are never forgotten
+(obstacles do not move here). :meth:`RouteMap.route` is an 8-connected A* over the cells
+that are not blocked (python-tcod's libtcod A*, in C: under half a millisecond on a
+200 x 200 grid).
 :func:`farthest_visible` picks the farthest point of a route that the vehicle can reach in
 a straight line keeping a clearance from the remembered returns: the guidance point that
 PGOA's predictive program (and the route planner) are given.
@@ -46,9 +49,9 @@ def _stencil(cell: float, inflation: float) -> np.ndarray:
 
 @dc.dataclass(frozen=True, eq=False)
 class RouteMap(Immutable):
-    """Occupancy grid of the world: blocked cells are within `inflation` of a remembered
-    return; every other cell, seen or not, is free. Cell (i, j) has its centre at
-    (xmin + (i + 0.5) cell, ymin + (j + 0.5) cell)."""
+    """Occupancy grid of the world: cells within `inflation` of a remembered return are
+    blocked, cells within a further `margin` cost `margin_cost`; every other cell, seen or
+    not, is free. Cell (i, j) has its centre at (xmin + (i + 0.5) cell, ymin + (j + 0.5) cell)."""
 
     bounds: tuple[float, float, float, float]
     """xmin, ymin, xmax, ymax [m]."""
@@ -56,21 +59,34 @@ class RouteMap(Immutable):
     """Side of a cell [m]."""
     inflation: float
     """A cell whose centre is within this of a return is blocked [m] (D_s)."""
-    blocked: np.ndarray
-    """(nx, ny) bool, read-only."""
+    margin: float
+    """Cells within inflation + margin of a return cost margin_cost [m]."""
+    margin_cost: int
+    """The step cost of a margin cell, in free cells (>= 1)."""
+    level: np.ndarray
+    """(nx, ny) int8, read-only: FREE, MARGIN or BLOCKED."""
+
+    FREE, MARGIN, BLOCKED = 0, 1, 2
 
     @staticmethod
-    def empty(bounds, cell: float, inflation: float) -> "RouteMap":
+    def empty(bounds, cell: float, inflation: float, margin: float = 0.0, margin_cost: int = 1) -> "RouteMap":
         xmin, ymin, xmax, ymax = (float(b) for b in bounds)
-        if not (cell > 0 and inflation >= 0 and xmax > xmin and ymax > ymin):
-            raise ValueError(f"route map: need cell > 0, inflation >= 0 and min < max bounds, got "
-                             f"cell {cell}, inflation {inflation}, bounds {bounds}")
+        if not (cell > 0 and inflation >= 0 and margin >= 0 and margin_cost >= 1 and xmax > xmin and ymax > ymin):
+            raise ValueError(f"route map: need cell > 0, inflation and margin >= 0, margin_cost >= 1 and "
+                             f"min < max bounds, got cell {cell}, inflation {inflation}, margin {margin}, "
+                             f"margin_cost {margin_cost}, bounds {bounds}")
         shape = (max(1, math.ceil((xmax - xmin) / cell)), max(1, math.ceil((ymax - ymin) / cell)))
-        return RouteMap((xmin, ymin, xmax, ymax), float(cell), float(inflation), frozen(np.zeros(shape, bool)))
+        return RouteMap((xmin, ymin, xmax, ymax), float(cell), float(inflation), float(margin), int(margin_cost),
+                        frozen(np.zeros(shape, np.int8)))
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.blocked.shape
+        return self.level.shape
+
+    @property
+    def blocked(self) -> np.ndarray:
+        """(nx, ny) bool: the cells within `inflation` of a return."""
+        return self.level == self.BLOCKED
 
     def centre(self, ij) -> np.ndarray:
         """World centres of cells `ij` (..., 2)."""
@@ -83,24 +99,28 @@ class RouteMap(Immutable):
 
     def updated(self, points) -> "RouteMap":
         """This map with the cells within `inflation` of `points` (K, 2; NaN rows ignored)
-        blocked. Returns self when no new cell is blocked (no copy)."""
+        blocked and those within a further `margin` at least MARGIN. Returns self when no
+        cell changes (no copy)."""
         pts = np.asarray(points, float).reshape(-1, 2)
         pts = pts[np.isfinite(pts).all(axis=1)]
         if not len(pts):
             return self
-        stencil = _stencil(self.cell, self.inflation)
+        reach = self.inflation + self.margin
+        stencil = _stencil(self.cell, reach)
         base = np.floor((pts - np.asarray(self.bounds[:2])) / self.cell).astype(int)
         cells = base[:, None, :] + stencil[None, :, :]                       # (K, S, 2)
         centres = np.asarray(self.bounds[:2]) + (cells + 0.5) * self.cell
-        near = ((centres - pts[:, None, :]) ** 2).sum(axis=2) < self.inflation ** 2
+        d2 = ((centres - pts[:, None, :]) ** 2).sum(axis=2)
         nx, ny = self.shape
         inside = (cells[..., 0] >= 0) & (cells[..., 0] < nx) & (cells[..., 1] >= 0) & (cells[..., 1] < ny)
-        hit = cells[near & inside]
-        if not len(hit) or self.blocked[hit[:, 0], hit[:, 1]].all():
+        near = inside & (d2 < reach * reach)
+        hit = cells[near]
+        new = np.where(d2[near] < self.inflation ** 2, self.BLOCKED, self.MARGIN).astype(np.int8)
+        if not len(hit) or (self.level[hit[:, 0], hit[:, 1]] >= new).all():
             return self
-        blocked = self.blocked.copy()
-        blocked[hit[:, 0], hit[:, 1]] = True
-        return dc.replace(self, blocked=frozen(blocked))
+        level = self.level.copy()
+        np.maximum.at(level, (hit[:, 0], hit[:, 1]), new)
+        return dc.replace(self, level=frozen(level))
 
     def segment_blocked(self, start, end) -> bool:
         """Whether the straight segment start-end passes through a blocked cell (sampled
@@ -110,17 +130,17 @@ class RouteMap(Immutable):
         n = max(2, int(math.ceil(np.hypot(*(b - a)) / (0.5 * self.cell))) + 1)
         ij = self.cell_of(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
         ends = np.all(ij == ij[0], axis=1) | np.all(ij == ij[-1], axis=1)
-        return bool(self.blocked[ij[~ends, 0], ij[~ends, 1]].any())
+        return bool((self.level[ij[~ends, 0], ij[~ends, 1]] == self.BLOCKED).any())
 
     def nearest_free(self, point, radius: float) -> np.ndarray | None:
         """The free cell nearest `point` within `radius` [m] (its own cell if free), or None."""
         ij = self.cell_of(point)
-        if not self.blocked[ij[0], ij[1]]:
+        if self.level[ij[0], ij[1]] != self.BLOCKED:
             return ij
         r = int(math.ceil(radius / self.cell))
         lo = np.maximum(ij - r, 0)
         hi = np.minimum(ij + r + 1, np.asarray(self.shape))
-        window = self.blocked[lo[0]:hi[0], lo[1]:hi[1]]
+        window = self.level[lo[0]:hi[0], lo[1]:hi[1]] == self.BLOCKED
         free = np.argwhere(~window)
         if not len(free):
             return None
@@ -144,7 +164,8 @@ class RouteMap(Immutable):
             return None
         if tuple(a) == tuple(b):
             return np.vstack([start, goal])
-        astar = tcod.path.AStar(np.where(self.blocked, 0, 1).astype(np.int8), diagonal=DIAGONAL_COST)
+        cost = np.array([1, self.margin_cost, 0], np.int8)[self.level]
+        astar = tcod.path.AStar(cost, diagonal=DIAGONAL_COST)
         cells = astar.get_path(int(a[0]), int(a[1]), int(b[0]), int(b[1]))
         if not cells:
             return None
@@ -165,14 +186,28 @@ def resample(route: np.ndarray, step: float, length: float) -> tuple[np.ndarray,
     return np.column_stack([np.interp(at, s, route[:, 0]), np.interp(at, s, route[:, 1])]), at
 
 
+def in_fan(points: np.ndarray, pose, half_fov: float, max_range: float) -> np.ndarray:
+    """Which of `points` (S, 2) lie in the sonar fan of `pose` (x, y, psi): within
+    `max_range` and `half_fov` of the heading."""
+    d = np.asarray(points, float) - np.asarray(pose, float)[:2]
+    bearing = np.arctan2(d[:, 1], d[:, 0]) - pose[2]
+    bearing = (bearing + math.pi) % (2.0 * math.pi) - math.pi
+    return (np.abs(bearing) <= half_fov) & (np.hypot(d[:, 0], d[:, 1]) <= max_range)
+
+
 def farthest_visible(route: np.ndarray, position, obstacles: np.ndarray, clearance: float, *,
-                     lookahead: float, step: float) -> tuple[np.ndarray, float] | None:
+                     lookahead: float, step: float, fan=None) -> tuple[np.ndarray, float] | None:
     """The farthest point of `route` within `lookahead` metres of arc length that the
-    straight segment from `position` reaches keeping `clearance` from every obstacle point,
-    with its arc length; None when no sampled point is visible so."""
+    straight segment from `position` reaches keeping `clearance` from every obstacle point
+    (and, with `fan` = (heading, half_fov, range), that lies in the sonar fan, where what
+    is there has been seen), with its arc length; None when no sampled point is visible so."""
     points, at = resample(route, step, lookahead)
     start = np.broadcast_to(np.asarray(position, float)[:2], points.shape)
     ok = segment_clearance(start, points, obstacles) >= clearance
+    if fan is not None:
+        heading, half_fov, max_range = fan
+        pose = (float(start[0, 0]), float(start[0, 1]), heading)
+        ok &= in_fan(points, pose, half_fov, max_range)
     if not ok.any():
         return None
     k = int(np.flatnonzero(ok)[-1])

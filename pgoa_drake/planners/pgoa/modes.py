@@ -107,7 +107,8 @@ class Observation:
     remembered map; None with no route (or the paper strategy)."""
     rules_on_route: bool = False
     """The point the rules would take (held, gap or Rule 1 / 2) lies within
-    ``route_agreement_deg`` of the route point's bearing."""
+    ``route_agreement_deg`` of the route point's bearing, and the straight way to it keeps
+    the safety distance (constraint b's) from the remembered returns."""
 
 
 def starts_backtrack(mode: Mode, obs: Observation) -> bool:

@@ -27,14 +27,14 @@ import numpy as np
 from pgoa_drake import guidance_vector
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
-from pgoa_drake.planners.common import scan_points
+from pgoa_drake.planners.common import PlannerContext, scan_points
 from pgoa_drake.planners.pgoa import modes, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
 from pgoa_drake.planners.pgoa.prediction import CostWeights, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
-from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible
+from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible, resample
 from pgoa_drake.vehicle import wrap_angle
 
 
@@ -64,6 +64,11 @@ class PgoaPlannerConfig:
     point) or 'paper' (Sec 4.5.2: follow the wall, then go back along the memory D)."""
     route_cell: float = 10.0
     """Cell of the route strategy's occupancy grid [m]."""
+    route_margin: float = 10.0
+    """Cells within D_s + route_margin of a return cost route_margin_cost times a free one,
+    and the route's guidance point is first looked for keeping D_s + route_margin [m]."""
+    route_margin_cost: int = 3
+    """Step cost of a margin cell, in free cells."""
     route_lookahead: float = 120.0
     """The route's guidance point lies at most this far along it [m]."""
     route_step: float = 5.0
@@ -196,6 +201,7 @@ class PgoaPlanner:
             raise ValueError(f"planner.trap_strategy: must be one of {', '.join(TRAP_STRATEGIES)}, "
                              f"got '{config.trap_strategy}'")
         self.config = config
+        self.ctx = PlannerContext.of(scenario)
         self.bounds = tuple(scenario.world.bounds)
         self.auv = scenario.auv
         self.sonar = scenario.sonar
@@ -210,14 +216,14 @@ class PgoaPlanner:
 
     def initial_memory(self) -> PgoaMemory:
         c = self.config
-        route_map = (RouteMap.empty(self.bounds, c.route_cell, self.auv.safety_distance)
-                     if c.trap_strategy == modes.ROUTE else None)
+        route_map = (RouteMap.empty(self.bounds, c.route_cell, self.auv.safety_distance, c.route_margin,
+                                    c.route_margin_cost) if c.trap_strategy == modes.ROUTE else None)
         return PgoaMemory(ObstacleMemory(horizon_s=c.memory_horizon_s), TrackMemory(), route_map=route_map)
 
     # -- the replan -------------------------------------------------------------------------
     def plan(self, t, state, perception, target, memory: PgoaMemory) -> PlanResult:
         pos, psi, u = np.asarray(state[:2], float), float(state[2]), float(state[3])
-        returns = scan_points(perception)
+        returns = np.concatenate([scan_points(perception), self.ctx.fence(pos)])
         obstacles = memory.obstacles.updated(returns, t)
         mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi),
                          route_map=None if memory.route_map is None else memory.route_map.updated(returns))
@@ -312,22 +318,35 @@ class PgoaPlanner:
         if point is None:
             return obs
         rule = self._rule_point(scene, obs, mem)
-        agree = rule is not None and abs(wrap_angle(rules.bearing_of(rule, scene.pose) - rules.bearing_of(
+        agree = (rule is not None and abs(wrap_angle(rules.bearing_of(rule, scene.pose) - rules.bearing_of(
             point, scene.pose))) <= math.radians(c.route_agreement_deg)
+            and rules.segment_clearance(near, pos, rule) >= self._allowed_clearance(nearest))
         return dc.replace(obs, route_point=point, rules_on_route=bool(agree))
 
     def _route_point(self, scene: Scene, route_map: RouteMap, nearest: float) -> np.ndarray | None:
-        """The farthest point of the route over the remembered map that the AUV sees keeping
-        D_s (or, already closer, its clearance less clearance_relax); the route's first point
-        if none; None if there is no route."""
+        """The farthest point of the route over the remembered map that lies in the sonar fan
+        (so what is in the way has been seen) and that the AUV reaches in a straight line
+        keeping D_s (or, already closer, its clearance less clearance_relax). If the route
+        leaves the fan, the fan's edge at l_s on the side it turns to (as the paper's step 5
+        does for an obstacle that fills the fan). None if there is no route."""
         c = self.config
         route = route_map.route(scene.pos, scene.target)
         if route is None:
             return None
-        clearance = max(0.0, min(self.auv.safety_distance, nearest - c.clearance_relax))
-        seen = farthest_visible(route, scene.pos, scene.near, clearance, lookahead=c.route_lookahead,
-                                step=c.route_step)
-        return route[1] if seen is None else seen[0]
+        fan = (scene.pose[2], 0.5 * self.sonar.fov, self.sonar.range)
+        for clearance in (self.auv.safety_distance + c.route_margin, self._allowed_clearance(nearest)):
+            seen = farthest_visible(route, scene.pos, scene.near, clearance, lookahead=c.route_lookahead,
+                                    step=c.route_step, fan=fan)
+            if seen is not None:
+                return seen[0]
+        points, _ = resample(route, c.route_step, c.route_lookahead)
+        ahead = points[np.hypot(*(points - scene.pos).T) >= c.route_step][:1]
+        side = LEFT if len(ahead) and rules.bearing_of(ahead[0], scene.pose) >= 0.0 else RIGHT
+        return rules.fan_edge_point(scene.pose, side, self.sonar.fov, self.perception_config.l_s)
+
+    def _allowed_clearance(self, nearest: float) -> float:
+        """D_s, or, already closer, the current clearance less clearance_relax (constraint b)."""
+        return max(0.0, min(self.auv.safety_distance, nearest - self.config.clearance_relax))
 
     def _rule_point(self, scene: Scene, obs: Observation, mem: PgoaMemory) -> np.ndarray | None:
         """The guidance point the rules would take this replan: the held one, the gap's, or
@@ -470,8 +489,9 @@ class PgoaPlanner:
         in_zone = [o for o in scene.perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
         if len(in_zone) < 2:
             return None
-        # Room for half the safety distance on each side plus the hull, or it is not a gap.
-        min_width = max(4.0 * a.length, a.safety_distance + 2.0 * a.length)
+        # Eq 51 never takes a gap under 4 l_o; Sec 4.4(2) asks for the safety distance on
+        # both sides (constraint (b) then keeps D_s through the gap).
+        min_width = max(4.0 * a.length, 2.0 * (a.safety_distance + c.gap_margin))
         return rules.choose_gap(rules.gap_candidates(in_zone, scene.pose, offset=c.edge_offset),
                                 scene.target_bearing, a.length, c.gamma_c, 0.5 * self.sonar.fov, min_width)
 
