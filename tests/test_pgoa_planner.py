@@ -310,3 +310,22 @@ def test_route_strategy_leaves_a_u_by_its_mouth():
     # The paper strategy, on the same map, passes the base round its least-turn side instead.
     paper = make_planner(PgoaPlannerConfig(trap_strategy="paper"), scenario)
     assert paper.step_mode(scene, dc.replace(paper.initial_memory(), obstacles=mem.obstacles))[0] == Mode.DETOUR
+
+
+def test_the_rule_point_fallback_needs_a_turn_that_keeps_the_distance(monkeypatch):
+    """The guidance point lies 90 deg to the left, 100 m off; the straight line to it keeps
+    30 m from a wall ahead-left, but the AUV cannot turn on the spot: turning towards it on
+    its 25 m circle takes it within 10 m of the wall. So the fallback is the emergency
+    manoeuvre, not the line of sight to the point."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    monkeypatch.setattr(pgoa_planner.program, "solve", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("x")))
+    wall = np.column_stack([np.full(36, 30.0), np.linspace(-10.0, 60.0, 36)])
+    assert rules.segment_clearance(wall, STATE[:2], [0.0, 100.0]) >= SCENARIO.auv.safety_distance
+    decision = pgoa_planner.Decision(EnvironmentType.SIMPLE, np.array([0.0, 100.0]), rules.LEFT)
+    res = planner._solve(0.0, STATE[:3], 2.0, wall, decision, planner.initial_memory(), 1)
+    assert res.fallback == Fallback.EMERGENCY_TURN
+    from pgoa_drake.planners.pgoa.prediction import rates_towards, rollout
+    towards = rollout(rates_towards([0.0, 100.0], STATE[:2], 0.0, 2.0, 3.0, 10, 0.08), STATE[:2], 0.0, 2.0, 3.0)
+    world = World([box(29.0, -10.0, 31.0, 60.0)])
+    assert world.clearance(towards.points).min() < 15.0                           # the turn towards it
+    assert world.clearance(res.predicted).min() > world.clearance(towards.points).min()   # the manoeuvre instead

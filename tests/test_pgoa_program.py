@@ -87,3 +87,38 @@ def test_first_turn_bound_enforces_the_turning_radius_constraint():
 def test_unknown_solver_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown solver 'cplex'"):
         program.solve(wall_input(), [np.zeros(10)], solver="cplex")
+
+
+def test_manoeuvres_by_hand():
+    m = program.manoeuvres(4, 0.1, (1, 3))
+    expected = [[0, 0, 0, 0], [0.1] * 4, [-0.1] * 4, [0.1, 0, 0, 0], [-0.1, 0, 0, 0],
+                [0.1, 0.1, 0.1, 0], [-0.1, -0.1, -0.1, 0]]
+    assert np.allclose(np.array(m), np.array(expected))
+
+
+def test_rates_towards_by_hand():
+    # Dead ahead: straight. 90 deg to the left, 3 s steps at 0.08 rad/s: the first steps turn
+    # at the bound (0.24 rad a step) until the heading error is under one step's turn.
+    assert prediction.rates_towards((100.0, 0.0), (0.0, 0.0), 0.0, 2.0, 3.0, 5, 0.08) == pytest.approx(np.zeros(5))
+    r = prediction.rates_towards((0.0, 1000.0), (0.0, 0.0), 0.0, 2.0, 3.0, 10, 0.08)
+    assert r[:6] == pytest.approx(np.full(6, 0.08))
+    ro = prediction.rollout(r, (0.0, 0.0), 0.0, 2.0, 3.0)
+    to_goal = math.atan2(1000.0 - ro.points[-1, 1], 0.0 - ro.points[-1, 0])
+    assert abs(ro.heading_end - to_goal) < 0.02                        # it ends up heading for the goal
+
+
+def test_the_start_is_the_cheapest_guess_that_keeps_the_distance_else_the_clearest():
+    # A channel |y| < 72 with a post dead ahead: straight hits the post, the hard turns keep
+    # 28.5 m. Asking for 25 m, the start is a hard turn (the cheapest feasible); asking for
+    # 30 m, none is feasible and the start is the clearest (again a hard turn, not straight).
+    xs = np.linspace(-50.0, 300.0, 176)
+    obs = np.vstack([np.column_stack([xs, np.full_like(xs, 72.0)]), np.column_stack([xs, np.full_like(xs, -72.0)]),
+                     [[60.0, 0.0]]])
+    guesses = [np.zeros(10), np.full(10, 0.08), np.full(10, -0.08)]
+    for need in (25.0, 30.0):
+        p = program.ProgramInput(position=np.array([0.0, 0.0]), psi=0.0, speed=2.0, step_s=3.0,
+                                 goal=np.array([300.0, 0.0]), obstacles=obs, rate_bound=0.08, weights=CostWeights(),
+                                 min_distance=need)
+        assert program.clearance(guesses[0], p) < 1.0 and program.clearance(guesses[1], p) == pytest.approx(28.5, abs=0.1)
+        res = program.solve(p, guesses, max_iterations=20)
+        assert res.initial_cost == pytest.approx(program.evaluate(guesses[1], p)[0])

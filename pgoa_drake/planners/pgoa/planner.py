@@ -32,7 +32,7 @@ from pgoa_drake.planners.pgoa import modes, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
-from pgoa_drake.planners.pgoa.prediction import CostWeights, rollout
+from pgoa_drake.planners.pgoa.prediction import CostWeights, rates_towards, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
 from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible, resample
 from pgoa_drake.vehicle import wrap_angle
@@ -144,6 +144,9 @@ class PgoaPlannerConfig:
     """Already closer than D_s, constraint (b) asks for the current clearance less this [m]."""
     emergency_turns: int = 9
     """Constant turns over [-bound, bound] tried by the emergency fallback."""
+    turn_steps: list[int] = dc.field(default_factory=lambda: [1, 2, 3, 5])
+    """A hard turn for this many steps, then straight: manoeuvres tried as the program's
+    starts and by the emergency fallback (each way) [steps of step_s]."""
     arc_min_rate_fraction: float = 0.25
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
@@ -590,7 +593,7 @@ class PgoaPlanner:
                 and program.clearance(cache.rates, inputs) >= inputs.min_distance):
             return PlanResult(cache.guidance, mem, status=REUSED, env_type=decision.env, n_obstacles=n_obs)
         n = c.horizon_steps
-        guesses = [np.zeros(n), np.full(n, bound), np.full(n, -bound)]
+        guesses = program.manoeuvres(n, bound, c.turn_steps)
         if cache.rates is not None and len(cache.rates) == n:
             guesses.insert(0, np.asarray(cache.rates))
         try:
@@ -607,10 +610,13 @@ class PgoaPlanner:
 
     def _fallback(self, t, pose, speed, bound, near, inputs, decision: Decision, mem: PgoaMemory, n_obs):
         """After a failed solve, in order: the previous plan if it is recent and still safe
-        from here, the rule-based guidance point if the straight way to it is clear, and the
-        emergency turn (Rule 2): the constant turn that keeps the most clearance."""
+        from here; the line of sight to the rule's guidance point if steering at it (within
+        the turn-rate bound) keeps the safety distance over the horizon; and the emergency
+        turn (Rule 2): of the manoeuvres (constant turns, a hard turn then straight), the one
+        that keeps the most clearance."""
         c, a = self.config, self.auv
         pos, psi = pose[:2], pose[2]
+        n = c.horizon_steps
         needed = inputs.min_distance - program.FEASIBILITY_TOLERANCE
         failed = dict(status=2, env_type=decision.env, n_obstacles=n_obs)
         cache = mem.cache
@@ -619,17 +625,16 @@ class PgoaPlanner:
                 and program.clearance(cache.rates, inputs) >= needed):
             return PlanResult(cache.guidance, mem, fallback=Fallback.PREVIOUS_PLAN, **failed)
         goal = decision.goal
-        if (goal is not None and np.all(np.isfinite(goal))
-                and rules.segment_clearance(near, pos, goal) >= a.safety_distance):
+        usable = goal is not None and np.all(np.isfinite(goal))
+        if usable and program.clearance(rates_towards(goal, pos, psi, speed, c.step_s, n, bound), inputs) >= needed:
             g = guidance_vector.point(goal, pos, a.avoidance_speed)
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
-        turns = np.linspace(-bound, bound, c.emergency_turns)
-        n = c.horizon_steps
-        margins = [program.clearance(np.full(n, r), inputs) for r in turns]
-        best = float(turns[int(np.argmax(margins))])
-        ro = rollout(np.full(n, best), pos, psi, speed, c.step_s)
-        g = self._follow_rates(pos, psi, speed, np.full(n, best), ro.points,
-                               goal if goal is not None and np.all(np.isfinite(goal)) else ro.points[-1], bound)
+        candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
+        candidates += program.manoeuvres(n, bound, c.turn_steps)[3:]
+        margins = [program.clearance(r, inputs) for r in candidates]
+        best = candidates[int(np.argmax(margins))]
+        ro = rollout(best, pos, psi, speed, c.step_s)
+        g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound)
         return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,
                           predicted=ro.points, **failed)
 

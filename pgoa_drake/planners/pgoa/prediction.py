@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import functools
+import math
 
 import numpy as np
 
@@ -41,6 +42,22 @@ def rollout(rates: np.ndarray, position, psi0: float, u: float, h: float) -> Rol
     psi_bar = psi[:-1] + 0.5 * h * r
     steps = u * h * np.column_stack([np.cos(psi_bar), np.sin(psi_bar)])
     return Rollout(psi_bar, np.asarray(position, float)[:2] + np.cumsum(steps, axis=0), float(psi[-1]))
+
+
+def rates_towards(goal, position, psi0: float, u: float, h: float, n: int, bound: float) -> np.ndarray:
+    """The (n,) heading rates of steering at `goal`: each step turns by the heading error to
+    the goal seen from where the step starts, within the rate bound (the line of sight
+    the fallback's guidance flies, as a rate sequence :func:`rollout` can check)."""
+    p, psi = np.asarray(position, float)[:2].copy(), float(psi0)
+    rates = np.zeros(n)
+    for k in range(n):
+        error = math.atan2(goal[1] - p[1], goal[0] - p[0]) - psi
+        error = (error + math.pi) % (2.0 * math.pi) - math.pi
+        rates[k] = min(bound, max(-bound, error / h))
+        mid = psi + 0.5 * h * rates[k]
+        p += u * h * np.array([math.cos(mid), math.sin(mid)])
+        psi += h * rates[k]
+    return rates
 
 
 def point_jacobian(ro: Rollout, u: float, h: float) -> np.ndarray:

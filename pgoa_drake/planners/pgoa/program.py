@@ -9,6 +9,11 @@ Variables: the heading rates r_0 .. r_{N-1} (see :mod:`.prediction`). Constraint
 (c) R <= R_max on the avoidance side: the first turn is at least as tight as u / R_max.
 Cost value and gradient come from one numpy callback, handed to Drake as an AutoDiff
 scalar (docs/design.md sec 5); the solver is warm-started and its iterations are capped.
+
+:func:`manoeuvres` are the rate sequences tried as starts and by the emergency fallback:
+straight, a constant hard turn either way, and a hard turn for the first k steps then
+straight (the turn-away that a constant turn misses when a wall also lies ahead of the
+circle).
 """
 
 from __future__ import annotations
@@ -126,13 +131,21 @@ def bounds(p: ProgramInput, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "snopt",
           max_iterations: int = 50) -> ProgramResult:
-    """Solve Eq 28 from the best of `initial_guesses` (each clipped to the bounds)."""
+    """Solve Eq 28 from the best of `initial_guesses` (each clipped to the bounds): the
+    cheapest of those that keep the safety distance, or, if none does, the one that comes
+    least close.
+
+    A non-converged iterate is kept (status 1) if it is feasible and either no dearer than
+    a feasible start or the start was infeasible; otherwise the solve failed (status 2).
+    """
     n = len(initial_guesses[0])
     lo, hi = bounds(p, n)
     guesses = [np.clip(np.asarray(g, float), lo, hi) for g in initial_guesses]
-    costs = [evaluate(g, p)[0] for g in guesses]
-    x0 = guesses[int(np.argmin(costs))]
-    initial_cost = float(min(costs))
+    costs = np.array([evaluate(g, p)[0] for g in guesses])
+    clear = np.array([clearance(g, p) for g in guesses])
+    ok = clear >= p.min_distance - FEASIBILITY_TOLERANCE
+    k = int(np.flatnonzero(ok)[np.argmin(costs[ok])]) if ok.any() else int(np.argmax(clear))
+    x0, initial_cost, start_feasible = guesses[k], float(costs[k]), bool(ok[k])
 
     prog = MathematicalProgram()
     r = prog.NewContinuousVariables(n, "r")
@@ -170,9 +183,22 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     feasible = d_min >= p.min_distance - FEASIBILITY_TOLERANCE
     if success and feasible:
         return ProgramResult(rates, float(cost), initial_cost, True, 0, solver, d_min)
-    if feasible and cost <= initial_cost:
+    if feasible and (cost <= initial_cost or not start_feasible):
         return ProgramResult(rates, float(cost), initial_cost, False, 1, solver, d_min)
     return ProgramResult(rates, float(cost), initial_cost, False, 2, solver, d_min)
+
+
+def manoeuvres(n: int, bound: float, turn_steps=(1, 2, 3, 5)) -> list[np.ndarray]:
+    """Straight, hard left and right for the whole horizon, and hard left / right for the
+    first k steps of `turn_steps` then straight: (n,) rate sequences."""
+    out = [np.zeros(n), np.full(n, bound), np.full(n, -bound)]
+    for k in turn_steps:
+        if 0 < k < n:
+            for sign in (1.0, -1.0):
+                rates = np.zeros(n)
+                rates[:k] = sign * bound
+                out.append(rates)
+    return out
 
 
 FEASIBILITY_TOLERANCE = 0.5
