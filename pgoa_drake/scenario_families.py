@@ -23,9 +23,13 @@ Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
 - ``gap_barrier``: a barrier across the whole world with one gap of 80-150 m, 200-700 m off
   the straight line.
 - ``cluttered``: a band across the world of hundreds of posts 5-15 m across, placed by a
-  cellular automaton on a 40 m lattice (the method of the BARN mobile-robot benchmark,
-  scaled by about 100): neighbouring posts are closer than 2 D_s, so runs of them are
-  walls, and the free runs between them are corridors, 70-110 m bottlenecks and dead ends.
+  cellular automaton on a 70 m grid (the method of the BARN mobile-robot benchmark, scaled
+  by about 100), 2 x 2 posts 35 m apart in each occupied cell: neighbouring posts are
+  closer than 2 D_s, so runs of them are walls, and the free runs between them are
+  corridors, bottlenecks of about 80-110 m and dead ends. (Narrower bottlenecks, down to
+  the 50 m = 2 D_s the oracle can pass, are walls here: the AUV turns on a 25 m radius and
+  cannot stop, so it can keep D_s through a gap only with room to line up with it, and
+  it cannot turn round in a dead end under 2 R_turn + 2 D_s = 100 m wide.)
 
 Every family also gets 0-5 random convex obstacles (radius 30-80 m) scattered about the
 route, kept ``min_gap`` from the structure (about a third of the maps get none).
@@ -238,21 +242,25 @@ def gap_barrier(rng: np.random.Generator) -> Layout:
 
 
 def cluttered(rng: np.random.Generator) -> Layout:
-    lattice = 40.0
-    nx, ny = 50, 25                          # a 2000 m x 1000 m band across the world
-    occupied = rng.uniform(size=(nx, ny)) < 0.45
+    cell, nx, ny = 70.0, 28, 14              # a 1960 m x 980 m band across the world
+    occupied = rng.uniform(size=(nx, ny)) < 0.5
     for _ in range(2):                       # cellular automaton smoothing (the 4-5 cave rule)
         padded = np.pad(occupied, 1)
         neighbours = sum(np.roll(np.roll(padded, i, 0), j, 1) for i in (-1, 0, 1) for j in (-1, 0, 1)
                          if (i, j) != (0, 0))[1:-1, 1:-1]
         occupied = (neighbours >= 5) | (occupied & (neighbours >= 4))
-    y0 = rng.uniform(450.0, 550.0)
+    origin = np.array([rng.uniform(0.0, 40.0), rng.uniform(480.0, 560.0)])
     posts = []
+    # Each occupied cell holds 2 x 2 posts 35 m apart (closer than 2 D_s: a wall); between
+    # the posts of two occupied cells one free cell apart there are 70 + 35 m less the
+    # posts and their jitter: a bottleneck of about 80-110 m.
+    sub = np.array([[0.25, 0.25], [0.75, 0.25], [0.25, 0.75], [0.75, 0.75]]) * cell
     for i, j in zip(*np.nonzero(occupied)):
-        centre = np.array([(i + 0.5) * lattice, y0 + (j + 0.5) * lattice]) + rng.uniform(-4.0, 4.0, 2)
-        radius = 0.5 * rng.uniform(5.0, 15.0)
-        posts.append(PolygonObstacle(vertices=np.round(
-            world_gen.random_convex_polygon(rng, centre, radius, 8), 3).tolist()))
+        for offset in sub:
+            centre = origin + np.array([i, j]) * cell + offset + rng.uniform(-4.0, 4.0, 2)
+            radius = 0.5 * rng.uniform(5.0, 15.0)
+            posts.append(PolygonObstacle(vertices=np.round(
+                world_gen.random_convex_polygon(rng, centre, radius, 8), 3).tolist()))
     xs = rng.uniform(300.0, 1700.0, 2)
     start, target = np.array([xs[0], rng.uniform(150.0, 300.0)]), np.array([xs[1], rng.uniform(1700.0, 1850.0)])
     if rng.uniform() < 0.5:
