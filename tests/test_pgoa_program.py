@@ -122,3 +122,29 @@ def test_the_start_is_the_cheapest_guess_that_keeps_the_distance_else_the_cleare
         assert program.clearance(guesses[0], p) < 1.0 and program.clearance(guesses[1], p) == pytest.approx(28.5, abs=0.1)
         res = program.solve(p, guesses, max_iterations=20)
         assert res.initial_cost == pytest.approx(program.evaluate(guesses[1], p)[0])
+
+
+def test_batch_costs_and_clearances_match_one_at_a_time():
+    rng = np.random.default_rng(4)
+    rates = rng.uniform(-0.08, 0.08, (6, 10))
+    obs = rng.uniform(0, 80, (40, 2))
+    args = (np.array([0.0, 0.0]), 0.3, 2.0, 3.0)
+    costs, clear = prediction.costs_and_clearances(rates, *args, np.array([60.0, 20.0]), obs, CostWeights())
+    for k, r in enumerate(rates):
+        assert costs[k] == pytest.approx(prediction.cost_and_gradient(r, *args, np.array([60.0, 20.0]), obs,
+                                                                       CostWeights())[0])
+        assert clear[k] == pytest.approx(prediction.distance_constraint(r, *args, obs)[0].min())
+    empty, inf = prediction.costs_and_clearances(rates, *args, np.array([60.0, 20.0]), np.zeros((0, 2)), CostWeights())
+    assert np.all(np.isinf(inf)) and np.all(np.isfinite(empty))
+
+
+def test_escape_clearance_by_hand():
+    # Straight for 30 s at 2 m/s from the origin: the end (60, 0), heading +x; the left
+    # circle is centred (60, 25), the right one (60, -25). A point at (60, 60) is 35 - 25 =
+    # 10 m from the left circle and 85 - 25 = 60 m from the right one: the room to turn is
+    # the larger, 60 m.
+    rates = np.zeros((1, 10))
+    d = prediction.escape_clearances(rates, (0.0, 0.0), 0.0, 2.0, 3.0, 25.0, np.array([[60.0, 60.0]]),
+                                     n_points=360)
+    assert d[0] == pytest.approx(60.0, abs=0.05)
+    assert np.isinf(prediction.escape_clearances(rates, (0.0, 0.0), 0.0, 2.0, 3.0, 25.0, np.zeros((0, 2))))[0]

@@ -28,11 +28,11 @@ from pgoa_drake import guidance_vector
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.common import PlannerContext, scan_points
-from pgoa_drake.planners.pgoa import modes, program, rules
+from pgoa_drake.planners.pgoa import modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
-from pgoa_drake.planners.pgoa.prediction import CostWeights, rates_towards, rollout
+from pgoa_drake.planners.pgoa.prediction import CostWeights, costs_and_clearances, rates_towards, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
 from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible, resample
 from pgoa_drake.vehicle import wrap_angle
@@ -147,6 +147,13 @@ class PgoaPlannerConfig:
     turn_steps: list[int] = dc.field(default_factory=lambda: [1, 2, 3, 5])
     """A hard turn for this many steps, then straight: manoeuvres tried as the program's
     starts and by the emergency fallback (each way) [steps of step_s]."""
+    escape_check: bool = False
+    """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
+    either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
+    to a pocket it cannot turn round in; if the solved plan does not, the cheapest manoeuvre
+    that does is flown (fallback 4). On tuning seeds 1-10 of every kind it kept one more
+    cluttered map above D_s but timed out in 3 spirals and a gap barrier whose 100 m
+    corridors leave no room for that circle (docs/results.md)."""
     arc_min_rate_fraction: float = 0.25
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
@@ -157,7 +164,9 @@ REUSED = -2
 
 
 class Fallback:
-    NONE, PREVIOUS_PLAN, RULE_POINT, EMERGENCY_TURN = 0, 1, 2, 3
+    NONE, PREVIOUS_PLAN, RULE_POINT, EMERGENCY_TURN, ESCAPE_MANOEUVRE = 0, 1, 2, 3, 4
+    """ESCAPE_MANOEUVRE: the solve succeeded but its plan ended with no room to turn round,
+    so a manoeuvre that keeps that room was flown instead (``escape_check``)."""
 
 
 @dc.dataclass(frozen=True)
@@ -577,8 +586,11 @@ class PgoaPlanner:
         bound = a.max_heading_rate(min(speed_plan, a.avoidance_speed))
         dist = np.hypot(*(near - pos).T) if len(near) else np.zeros(0)
         current = float(dist.min()) if len(near) else math.inf
-        # Only points the horizon can come within the safety band of take part in the solve.
-        near = near[dist <= speed_plan * c.step_s * c.horizon_steps + a.safety_distance + c.safety_margin]
+        # Only points the horizon can come within the safety band of take part in the solve;
+        # the end's turning circle reaches 2 R_turn further.
+        reach = speed_plan * c.step_s * c.horizon_steps + a.safety_distance + c.safety_margin
+        wide = near[dist <= reach + 2.0 * a.min_turn_radius]
+        near = near[dist <= reach]
         first_turn = (speed_plan / decision.first_turn_radius
                       if decision.side and 0 < decision.first_turn_radius < math.inf else 0.0)
         inputs = program.ProgramInput(
@@ -601,12 +613,34 @@ class PgoaPlanner:
         except (RuntimeError, ValueError):   # a solver that throws is a failure, not a crash
             result = None
         if result is not None and result.status < 2:
-            ro = rollout(result.rates, pos, psi, speed_plan, c.step_s)
-            g = self._follow_rates(pos, psi, speed_plan, result.rates, ro.points, decision.goal, bound)
-            mem = dc.replace(mem, cache=SolveCache(result.rates, g, t, t, inputs.goal))
-            return PlanResult(g, mem, status=result.status, env_type=decision.env, n_obstacles=n_obs,
-                              predicted=ro.points)
+            rates, fallback = result.rates, Fallback.NONE
+            if c.escape_check:
+                rates, fallback = self._with_room_to_turn(rates, guesses, inputs, wide)
+            ro = rollout(rates, pos, psi, speed_plan, c.step_s)
+            g = self._follow_rates(pos, psi, speed_plan, rates, ro.points, decision.goal, bound)
+            mem = dc.replace(mem, cache=SolveCache(rates, g, t, t, inputs.goal))
+            return PlanResult(g, mem, status=result.status, fallback=fallback, env_type=decision.env,
+                              n_obstacles=n_obs, predicted=ro.points)
         return self._fallback(t, pose, speed_plan, bound, near, inputs, decision, mem, n_obs)
+
+    def _with_room_to_turn(self, rates, guesses, inputs, wide) -> tuple[np.ndarray, int]:
+        """`rates` if its plan ends with room to turn round keeping the distance (checked
+        against `wide`, the remembered points the end's circle can reach); else the cheapest
+        of the manoeuvres that keep the distance over the horizon and at their end; else
+        `rates` after all (nothing is better)."""
+        p = inputs
+        needed = p.min_distance - program.FEASIBILITY_TOLERANCE
+        radius = self.auv.min_turn_radius
+        if prediction.escape_clearances(rates, p.position, p.psi, p.speed, p.step_s, radius, wide)[0] >= needed:
+            return rates, Fallback.NONE
+        options = np.array(guesses)
+        costs, clear = costs_and_clearances(options, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles,
+                                            p.weights)
+        room = prediction.escape_clearances(options, p.position, p.psi, p.speed, p.step_s, radius, wide)
+        ok = (clear >= needed) & (room >= needed)
+        if not ok.any():
+            return rates, Fallback.NONE
+        return options[np.flatnonzero(ok)[np.argmin(costs[ok])]], Fallback.ESCAPE_MANOEUVRE
 
     def _fallback(self, t, pose, speed, bound, near, inputs, decision: Decision, mem: PgoaMemory, n_obs):
         """After a failed solve, in order: the previous plan if it is recent and still safe
@@ -631,7 +665,8 @@ class PgoaPlanner:
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
         candidates += program.manoeuvres(n, bound, c.turn_steps)[3:]
-        margins = [program.clearance(r, inputs) for r in candidates]
+        _, margins = costs_and_clearances(np.array(candidates), pos, psi, speed, c.step_s, inputs.goal,
+                                          inputs.obstacles, inputs.weights)
         best = candidates[int(np.argmax(margins))]
         ro = rollout(best, pos, psi, speed, c.step_s)
         g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound)

@@ -183,6 +183,52 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     return (float(J), grad), (d, row_jacobian(dgrad, ro, u, h))
 
 
+def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float,
+                         goal: np.ndarray, obstacles: np.ndarray, w: CostWeights) -> tuple[np.ndarray, np.ndarray]:
+    """Eq 28's cost (as :func:`cost_and_gradient`, without the gradient) and the smallest
+    predicted distance to an obstacle, for each row of `rates` (G, N) at once: (G,), (G,)."""
+    r = np.atleast_2d(np.asarray(rates, float))
+    g, n = r.shape
+    psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(r, axis=1)], axis=1)
+    psi_bar = psi[:, :-1] + 0.5 * h * r
+    steps = u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
+    points = np.asarray(position, float)[:2] + np.cumsum(steps, axis=1)            # (G, N, 2)
+    d, _ = nearest_distances(points.reshape(-1, 2), obstacles)
+    d = d.reshape(g, n)
+    s, _ = safety_term(d, w)
+    a, _ = area_term(d, w)
+    scale = max(u * h * n, 1e-6)
+    to_goal = points - np.asarray(goal, float)
+    costs = (w.safety ** 2 * (s * s).sum(axis=1) + w.heading_change ** 2 * ((h * r) ** 2).sum(axis=1)
+             + w.target ** 2 * (to_goal * to_goal).sum(axis=(1, 2)) / scale ** 2 + w.area ** 2 * (a * a).sum(axis=1))
+    return costs, d.min(axis=1)
+
+
+def escape_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float, radius: float,
+                      obstacles: np.ndarray, n_points: int = 16) -> np.ndarray:
+    """For each row of `rates` (G, N): the larger, over the two sides, of the smallest
+    distance from a full turning circle of `radius`, tangent to the predicted pose at the
+    end of the horizon, to an obstacle point (inf with none). A plan whose end keeps the
+    safety distance on such a circle leaves the AUV a way to turn round and loiter."""
+    r = np.atleast_2d(np.asarray(rates, float))
+    g = r.shape[0]
+    psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(r, axis=1)], axis=1)
+    psi_bar = psi[:, :-1] + 0.5 * h * r
+    end = np.asarray(position, float)[:2] + u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], -1).sum(axis=1)
+    if not len(obstacles):
+        return np.full(g, np.inf)
+    normal = np.stack([-np.sin(psi[:, -1]), np.cos(psi[:, -1])], axis=-1)            # (G, 2), to the left
+    theta = np.linspace(0.0, 2.0 * math.pi, n_points, endpoint=False)
+    ring = radius * np.stack([np.cos(theta), np.sin(theta)], axis=-1)                  # (P, 2)
+    best = np.full(g, -np.inf)
+    for side in (1.0, -1.0):
+        centres = end + side * radius * normal                                         # (G, 2)
+        points = (centres[:, None, :] + ring[None, :, :]).reshape(-1, 2)
+        d, _ = nearest_distances(points, obstacles)
+        best = np.maximum(best, d.reshape(g, n_points).min(axis=1))
+    return best
+
+
 def distance_constraint(rates: np.ndarray, position, psi0: float, u: float, h: float,
                         obstacles: np.ndarray):
     """Sec 4.3.2b: distance of each predicted point to the nearest obstacle, and d d / d r."""

@@ -141,8 +141,8 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     n = len(initial_guesses[0])
     lo, hi = bounds(p, n)
     guesses = [np.clip(np.asarray(g, float), lo, hi) for g in initial_guesses]
-    costs = np.array([evaluate(g, p)[0] for g in guesses])
-    clear = np.array([clearance(g, p) for g in guesses])
+    costs, clear = prediction.costs_and_clearances(np.array(guesses), p.position, p.psi, p.speed, p.step_s,
+                                                   p.goal, p.obstacles, p.weights)
     ok = clear >= p.min_distance - FEASIBILITY_TOLERANCE
     k = int(np.flatnonzero(ok)[np.argmin(costs[ok])]) if ok.any() else int(np.argmax(clear))
     x0, initial_cost, start_feasible = guesses[k], float(costs[k]), bool(ok[k])
