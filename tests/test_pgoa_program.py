@@ -148,3 +148,23 @@ def test_escape_clearance_by_hand():
                                      n_points=360)
     assert d[0] == pytest.approx(60.0, abs=0.05)
     assert np.isinf(prediction.escape_clearances(rates, (0.0, 0.0), 0.0, 2.0, 3.0, 25.0, np.zeros((0, 2))))[0]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_the_fused_evaluation_matches_its_parts(seed):
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(-0.08, 0.08, 10)
+    obs = rng.uniform(0, 60, (50, 2)) if seed else np.zeros((0, 2))
+    pos, psi0, u, h, goal, w = np.array([3.0, -2.0]), 0.3, 2.0, 3.0, np.array([60.0, 20.0]), CostWeights()
+    (J, grad), (d, jac) = prediction.cost_constraint_and_gradients(r, pos, psi0, u, h, goal, obs, w)
+    ro = prediction.rollout(r, pos, psi0, u, h)
+    dn, dgrad = prediction.nearest_distances(ro.points, obs)
+    assert d == pytest.approx(dn)
+    if len(obs):
+        assert jac == pytest.approx(prediction.row_jacobian(dgrad, ro, u, h))
+    costs, _ = prediction.costs_and_clearances(r[None], pos, psi0, u, h, goal, obs, w)
+    assert J == pytest.approx(costs[0])
+    eps = 1e-6
+    fd = [(prediction.cost_constraint_and_gradients(r + eps * e, pos, psi0, u, h, goal, obs, w)[0][0] - J) / eps
+          for e in np.eye(10)]
+    assert grad == pytest.approx(np.array(fd), rel=1e-3, abs=1e-5)

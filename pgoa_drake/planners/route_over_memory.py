@@ -27,6 +27,7 @@ import functools
 import math
 
 import numpy as np
+import tcod.path
 
 from pgoa_drake.geometry import segment_clearance
 from pgoa_drake.immutable import Immutable, frozen
@@ -65,6 +66,8 @@ class RouteMap(Immutable):
     """The step cost of a margin cell, in free cells (>= 1)."""
     level: np.ndarray
     """(nx, ny) int8, read-only: FREE, MARGIN or BLOCKED."""
+    _astar: object = dc.field(default=None, compare=False, repr=False)
+    """The A* over this map's step costs, made on first use (the map never changes)."""
 
     FREE, MARGIN, BLOCKED = 0, 1, 2
 
@@ -120,7 +123,7 @@ class RouteMap(Immutable):
             return self
         level = self.level.copy()
         np.maximum.at(level, (hit[:, 0], hit[:, 1]), new)
-        return dc.replace(self, level=frozen(level))
+        return dc.replace(self, level=frozen(level), _astar=None)
 
     def segment_blocked(self, start, end) -> bool:
         """Whether the straight segment start-end passes through a blocked cell (sampled
@@ -155,8 +158,6 @@ class RouteMap(Immutable):
         no route exists. A start or goal in a blocked cell (e.g. the AUV within D_s of a
         wall) is joined to the nearest free cell within `snap_radius` (default 2 x
         inflation + a cell)."""
-        import tcod.path   # a C extension; imported where it is needed
-
         start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
         snap = 2.0 * self.inflation + self.cell if snap_radius is None else snap_radius
         a, b = self.nearest_free(start, snap), self.nearest_free(goal, snap)
@@ -164,9 +165,10 @@ class RouteMap(Immutable):
             return None
         if tuple(a) == tuple(b):
             return np.vstack([start, goal])
-        cost = np.array([1, self.margin_cost, 0], np.int8)[self.level]
-        astar = tcod.path.AStar(cost, diagonal=DIAGONAL_COST)
-        cells = astar.get_path(int(a[0]), int(a[1]), int(b[0]), int(b[1]))
+        if self._astar is None:
+            cost = np.array([1, self.margin_cost, 0], np.int8)[self.level]
+            object.__setattr__(self, "_astar", tcod.path.AStar(cost, diagonal=DIAGONAL_COST))
+        cells = self._astar.get_path(int(a[0]), int(a[1]), int(b[0]), int(b[1]))
         if not cells:
             return None
         return np.vstack([start, self.centre(np.array(cells[:-1]).reshape(-1, 2)), goal])

@@ -44,7 +44,7 @@ class PgoaPlannerConfig:
     """Seconds between replans (docs/design.md sec 5: 0.5-1 Hz)."""
     solver: str = "snopt"
     """'snopt' or 'ipopt'."""
-    max_iterations: int = 20
+    max_iterations: int = 10
     """Major iterations (SNOPT) / iterations (IPOPT) per solve."""
     horizon_steps: int = 10
     """N, the number of predicted heading rates."""

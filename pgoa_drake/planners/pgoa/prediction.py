@@ -165,22 +165,49 @@ def cost_and_gradient(rates: np.ndarray, position, psi0: float, u: float, h: flo
 def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: float, h: float,
                                   goal: np.ndarray, obstacles: np.ndarray, w: CostWeights):
     """((J, dJ/dr), (d, dd/dr)): the cost of :func:`cost_and_gradient` and the distances of
-    :func:`distance_constraint` from one rollout and one distance computation."""
+    :func:`distance_constraint` from one rollout and one distance computation.
+
+    The solver's hot path (100-150 calls a hard solve), so it does in one pass what
+    :func:`rollout`, :func:`nearest_distances`, :func:`contract_points` and
+    :func:`row_jacobian` do (the tests check it against them): the x and y parts apart,
+    and the perpendiculars and their cumulative sums once.
+    """
     r = np.asarray(rates, float)
-    ro = rollout(r, position, psi0, u, h)
     n = len(r)
-    scale = max(u * h * n, 1e-6)
-    d, dgrad = nearest_distances(ro.points, obstacles)
+    uh = u * h
+    psi_bar = psi0 + h * (np.cumsum(r) - 0.5 * r)
+    cos, sin = np.cos(psi_bar), np.sin(psi_bar)
+    px = position[0] + uh * np.cumsum(cos)
+    py = position[1] + uh * np.cumsum(sin)
+    if len(obstacles):
+        dx = px[:, None] - obstacles[None, :, 0]
+        dy = py[:, None] - obstacles[None, :, 1]
+        d2 = dx * dx + dy * dy
+        rows, j = np.arange(n), np.argmin(d2, axis=1)
+        d = np.sqrt(d2[rows, j])
+        inv = 1.0 / np.maximum(d, 1e-9)
+        nx, ny = dx[rows, j] * inv, dy[rows, j] * inv
+    else:
+        d, nx, ny = np.full(n, np.inf), np.zeros(n), np.zeros(n)
     s, ds = safety_term(d, w)
     a, da = area_term(d, w)
-    to_goal = ro.points - goal
-    J = (w.safety ** 2 * np.sum(s * s) + w.heading_change ** 2 * np.sum((h * r) ** 2)
-         + w.target ** 2 * np.sum(to_goal * to_goal) / scale ** 2 + w.area ** 2 * np.sum(a * a))
-    # dJ/dp_k for each predicted point.
-    g_p = (2 * w.target ** 2 / scale ** 2) * to_goal
-    g_p += ((2 * w.safety ** 2 * s * ds + 2 * w.area ** 2 * a * da))[:, None] * dgrad
-    grad = contract_points(g_p, ro, u, h) + 2 * w.heading_change ** 2 * h * h * r
-    return (float(J), grad), (d, row_jacobian(dgrad, ro, u, h))
+    scale2 = max(uh * n, 1e-6) ** 2
+    tx, ty = px - goal[0], py - goal[1]
+    J = (w.safety ** 2 * np.dot(s, s) + w.heading_change ** 2 * h * h * np.dot(r, r)
+         + w.target ** 2 * (np.dot(tx, tx) + np.dot(ty, ty)) / scale2 + w.area ** 2 * np.dot(a, a))
+    # dJ / dp_k, then through the rollout (contract_points); dd_k / dr_j (row_jacobian).
+    k_d = 2 * w.safety ** 2 * s * ds + 2 * w.area ** 2 * a * da
+    gx = (2 * w.target ** 2 / scale2) * tx + k_d * nx
+    gy = (2 * w.target ** 2 / scale2) * ty + k_d * ny
+    perp_x, perp_y = -uh * sin, uh * cos
+    cx, cy = np.cumsum(perp_x), np.cumsum(perp_y)
+    big_gx, big_gy = np.cumsum(gx[::-1])[::-1], np.cumsum(gy[::-1])[::-1]
+    big_h = np.cumsum((gx * cx + gy * cy)[::-1])[::-1]
+    grad = (h * (big_h - big_gx * cx - big_gy * cy) + 0.5 * h * (perp_x * big_gx + perp_y * big_gy)
+            + 2 * w.heading_change ** 2 * h * h * r)
+    jac = h * ((nx * cx + ny * cy)[:, None] - np.outer(nx, cx) - np.outer(ny, cy)) \
+        + 0.5 * h * (np.outer(nx, perp_x) + np.outer(ny, perp_y))
+    return (float(J), grad), (d, np.tril(jac))
 
 
 def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float,
