@@ -27,6 +27,8 @@ from pgoa_drake.world import World
 SCENARIO = Scenario(sonar=dc.replace(Scenario().sonar, noise_std_per_m=0.0),
                     world=WorldConfig([-1000.0, -1000.0, 1000.0, 1000.0]))
 """Noise-free sonar; the AUV at the origin, in the middle of the world."""
+PAPER = PgoaPlannerConfig(trap_strategy="paper")
+"""The paper's rules and trap handling alone (Sec 4.5), for the tests of those."""
 STATE = np.array([0.0, 0.0, 0.0, 2.0])
 TARGET = np.array([500.0, 0.0])
 
@@ -53,7 +55,7 @@ def test_clear_way_heads_for_the_target_at_cruise_without_a_solve():
 @pytest.mark.parametrize("obstacle, turn", [(box(50, 5, 60, 25), -1), (box(50, -25, 60, -5), +1)],
                          ids=["left_obstacle_turns_right", "right_obstacle_turns_left"])
 def test_simple_obstacle_is_avoided_on_the_rule_side(obstacle, turn):
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PAPER, SCENARIO)
     res = plan_once(planner, obstacle)
     assert res.env_type == EnvironmentType.SIMPLE and res.status in (0, 1) and res.fallback == 0
     assert res.memory.holds.side == turn and res.memory.mode == Mode.AVOID
@@ -67,7 +69,7 @@ def test_simple_obstacle_is_avoided_on_the_rule_side(obstacle, turn):
 
 def test_dense_field_goes_through_the_chosen_gap():
     # Two boxes across the way with a 60 m gap between them, both within l_s = 60 m.
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PAPER, SCENARIO)
     polys = (box(45, 30, 55, 52), box(45, -52, 55, -30))
     ranges, p = perception_of(*polys)
     assert p.n_obstacles == 2
@@ -86,7 +88,7 @@ def test_dense_field_goes_through_the_chosen_gap():
 def test_a_gap_too_narrow_to_keep_the_safety_distance_is_not_taken():
     """Eq 51 would take a 36 m gap (over 4 l_o), but through it D_s cannot be kept on both
     sides (Sec 4.4(2)): of Eq 48's candidates only those past the outer edges are left."""
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PAPER, SCENARIO)
     ranges, p = perception_of(box(45, 18, 55, 40), box(45, -40, 55, -18))
     res = planner.plan(0.0, STATE, p, TARGET, planner.initial_memory())
     assert res.mode == Mode.GAP and abs(res.memory.holds.goal[1]) > 40.0
@@ -202,7 +204,7 @@ def _following(planner, start_distance):
 def test_wall_following_is_left_when_the_way_opens(start_distance, wall_x, mode):
     """A trap entered deep inside (start nearer the target than any point of the way out)
     is still left once the target is ahead and the whole way to it is clear."""
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PAPER, SCENARIO)
     near = np.zeros((0, 2)) if wall_x is None else np.column_stack(
         [np.full(41, wall_x), np.linspace(-100.0, 100.0, 41)])
     assert step(planner, _following(planner, start_distance), near)[0] == mode
@@ -245,7 +247,7 @@ def test_a_target_reached_inside_a_trap_is_left_the_way_we_came(wall_deg, old_ta
     """A wide trap can be entered without ever feeling hemmed in (no wall following). When
     the target inside it is reached, the remembered walls within trap_radius (150 m away
     here, beyond hemmed_radius) show the trap, and PGOA goes back along its track."""
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PAPER, SCENARIO)
     walls, mem = _walled(planner, wall_deg)
     new_mode, new = step(planner, dc.replace(mem, progress=Progress(old_target)), walls)
     assert new_mode == mode
@@ -265,7 +267,7 @@ def test_escape_goes_back_until_out_of_the_trap(wall_deg, target, escape_index, 
     goes on past that point (perturbed vortex seeds 49 and 55 turned to the wall there and
     went round the long way). With the way clear and no longer walled round, the escape
     ends even with the target behind; still walled round, only with the target ahead."""
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PAPER, SCENARIO)
     walls, mem = _walled(planner, wall_deg)
     mem = dc.replace(mem, mode=Mode.BACKTRACK, progress=Progress(tuple(target)),
                      trap=TrapState(entry_index=10, escape_index=escape_index))

@@ -58,7 +58,7 @@ class PgoaPlannerConfig:
     """k3 of Eq 25."""
     k_area: float = 1.0
     """k5 of Eq 27/29 (k4 of Eq 26 is constant at a fixed speed and left out)."""
-    trap_strategy: str = "paper"
+    trap_strategy: str = "route"
     """How traps are got out of: 'route' (beyond the paper: whenever the remembered map blocks
     the way and the rules' point is off the route over it, the route's farthest visible
     point) or 'paper' (Sec 4.5.2: follow the wall, then go back along the memory D)."""
