@@ -163,20 +163,21 @@ def test_bad_solver_name_is_rejected():
         make_planner(PgoaPlannerConfig(solver="cplex"), SCENARIO)
 
 
+PAPER_RATIO_BOUND = {"paper_simple_convex": 1.10, "paper_dense_convex": 1.12, "paper_vortex": 1.35}
+"""Path ratio each paper scenario must stay under (measured, SNOPT / IPOPT, seed 1: 1.036 /
+1.036, 1.063 / 1.068, 1.220 / 1.239)."""
+
+
+@pytest.mark.parametrize("solver", ["snopt", "ipopt"])
 @pytest.mark.parametrize("name", ["paper_simple_convex", "paper_dense_convex", "paper_vortex"])
-def test_paper_scenarios_end_to_end(name):
-    ep = run_episode(load_scenario(f"scenarios/{name}.yaml"))
-    assert ep.outcome == "reached"
-    assert ep.metrics["min_clearance_m"] >= 0.5 * ep.scenario.auv.safety_distance
-    assert MissionStatus(ep.log["mission_status"][-1]).index == len(ep.scenario.mission)
-
-
-def test_ipopt_completes_a_paper_scenario():
-    s = load_scenario("scenarios/paper_simple_convex.yaml")
-    s = dc.replace(s, planner=dc.replace(s.planner, solver="ipopt"))
+def test_paper_scenarios_end_to_end(name, solver):
+    s = load_scenario(f"scenarios/{name}.yaml")
+    s = dc.replace(s, planner=dc.replace(s.planner, solver=solver))
     ep = run_episode(s)
     assert ep.outcome == "reached"
-    assert ep.metrics["min_clearance_m"] >= 0.5 * s.auv.safety_distance
+    assert ep.metrics["min_clearance_m"] >= s.auv.safety_distance - 0.5
+    assert ep.metrics["path_length_ratio"] <= PAPER_RATIO_BOUND[name]
+    assert MissionStatus(ep.log["mission_status"][-1]).index == len(ep.scenario.mission)
 
 
 EMPTY = perception_of()[1]
