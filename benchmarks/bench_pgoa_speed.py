@@ -1,8 +1,13 @@
-"""PGOA replanning time and episode wall time on the three paper scenarios, SNOPT and IPOPT.
+"""PGOA replanning time, per mode, and episode wall time on the three paper scenarios.
 
-Targets (issue 4): replanning p50 <= 10 ms and p99 <= 50 ms with SNOPT; a whole paper
-episode <= 10 s of wall time on a 2-core machine. Run one episode at a time (no other
-load) for honest figures: python benchmarks/bench_pgoa_speed.py [--solvers snopt,ipopt]
+Targets: replanning p99 <= 10 ms with SNOPT on every paper scenario, and the paper vortex
+episode <= 4 s of wall time on the 2-core reference machine (issue 11). Run one episode at
+a time (no other load) for honest figures:
+
+    python benchmarks/bench_pgoa_speed.py [--solvers snopt,ipopt] [--planners pgoa,pgoa_paper]
+
+The first table has one row per (planner, solver, scenario); the second splits the
+replans of each episode by the mode PGOA was in (planner_diagnostics field ``mode``).
 """
 
 from __future__ import annotations
@@ -13,8 +18,9 @@ import os
 
 import numpy as np
 
-from pgoa_drake.signals import PlannerDiagnostics, log_view
+from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.scenario import load_scenario
+from pgoa_drake.signals import PlannerDiagnostics, log_view
 from pgoa_drake.simulation import run_episode
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -22,24 +28,36 @@ SCENARIOS = ("paper_simple_convex", "paper_vortex", "paper_dense_convex")
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--solvers", default="snopt,ipopt")
+    ap.add_argument("--planners", default="pgoa")
     args = ap.parse_args()
-    print(f"{'scenario':20s} {'solver':6s} {'outcome':8s} {'min clr':>7s} {'replans':>7s} {'solves':>6s} "
-          f"{'ms p50':>7s} {'ms p99':>7s} {'solve p50':>9s} {'solve p99':>9s} {'wall s':>7s}")
-    for solver in args.solvers.split(","):
-        for name in SCENARIOS:
-            s = load_scenario(os.path.join(ROOT, "scenarios", f"{name}.yaml"), planner="pgoa")
-            s = dc.replace(s, planner=dc.replace(s.planner, solver=solver))
-            ep = run_episode(s)
-            m, diag = ep.metrics, log_view(PlannerDiagnostics, ep.log, "planner_diagnostics")
-            new = np.flatnonzero(np.diff(diag.replans, prepend=0.0) > 0)
-            solved = new[diag.status[new] >= 0]          # status -1: nothing to avoid, no solve
-            ms = diag.plan_ms[solved]
-            print(f"{name:20s} {solver:6s} {m['outcome']:8s} {m['min_clearance_m']:7.1f} {m['replans']:7d} "
-                  f"{len(solved):6d} {m['planner_ms_p50']:7.1f} {m['planner_ms_p99']:7.1f} "
-                  f"{np.percentile(ms, 50) if len(ms) else 0:9.1f} {np.percentile(ms, 99) if len(ms) else 0:9.1f} "
-                  f"{m['wall_s']:7.1f}")
+    per_mode = []
+    print(f"{'planner':10s} {'scenario':20s} {'solver':6s} {'outcome':8s} {'min clr':>7s} {'replans':>7s} "
+          f"{'solves':>6s} {'ms p50':>7s} {'ms p99':>7s} {'solve p50':>9s} {'solve p99':>9s} {'wall s':>7s}")
+    for planner in args.planners.split(","):
+        for solver in args.solvers.split(","):
+            for name in SCENARIOS:
+                s = load_scenario(os.path.join(ROOT, "scenarios", f"{name}.yaml"), planner=planner)
+                s = dc.replace(s, planner=dc.replace(s.planner, solver=solver))
+                ep = run_episode(s)
+                m, diag = ep.metrics, log_view(PlannerDiagnostics, ep.log, "planner_diagnostics")
+                new = np.flatnonzero(np.diff(diag.replans, prepend=0.0) > 0)
+                solved = new[diag.status[new] >= 0]          # status -1: nothing to avoid, -2: reused
+                ms = diag.plan_ms[solved]
+                print(f"{planner:10s} {name:20s} {solver:6s} {m['outcome']:8s} {m['min_clearance_m']:7.1f} "
+                      f"{m['replans']:7d} {len(solved):6d} {m['planner_ms_p50']:7.1f} {m['planner_ms_p99']:7.1f} "
+                      f"{np.percentile(ms, 50) if len(ms) else 0:9.1f} "
+                      f"{np.percentile(ms, 99) if len(ms) else 0:9.1f} {m['wall_s']:7.1f}")
+                for mode in Mode:
+                    at = new[diag.mode[new] == mode]
+                    if len(at):
+                        t = diag.plan_ms[at]
+                        per_mode.append((planner, name, solver, mode.name, len(at), np.percentile(t, 50),
+                                         np.percentile(t, 99)))
+    print(f"\n{'planner':10s} {'scenario':20s} {'solver':6s} {'mode':12s} {'replans':>7s} {'ms p50':>7s} {'ms p99':>7s}")
+    for planner, name, solver, mode, n, p50, p99 in per_mode:
+        print(f"{planner:10s} {name:20s} {solver:6s} {mode:12s} {n:7d} {p50:7.2f} {p99:7.2f}")
 
 
 if __name__ == "__main__":
