@@ -6,6 +6,9 @@ Per kind: episodes, share reached, collisions, the smallest minimum clearance, h
 episodes came closer than D_s - 0.5 m, and the median and 95th percentile of the path
 ratio over the episodes that reached. Then the trap families together, and each target
 with PASS or FAIL. Several files are read as one table (later rows replace earlier ones).
+
+With ``--compare pgoa,pgoa_paper,apf,...`` it prints instead one Markdown table of those
+planners side by side (the one in docs/results.md), over the seeds every one of them ran.
 """
 
 from __future__ import annotations
@@ -41,21 +44,52 @@ def kind_row(rows: list[dict]) -> dict:
                 p95=float(np.percentile(ratios, 95)) if ratios else float("nan"), ratios=ratios)
 
 
+def comparison_markdown(rows: list[dict], planners: list[str]) -> str:
+    """Per kind, one row per planner, over the (kind, seed) pairs that every planner ran."""
+    runs = {}
+    for r in rows:
+        runs.setdefault((r["kind"], r["seed"]), {})[r["planner"]] = r
+    common = {k: v for k, v in runs.items() if all(p in v for p in planners)}
+    lines = ["| kind | planner | n | reached | collision | timeout | other | min clearance m | "
+             "< D_s-0.5 | ratio median | ratio p95 |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for kind in bench.all_kinds():
+        for planner in planners:
+            sel = [v[planner] for (k, _), v in sorted(common.items()) if k == kind]
+            if not sel:
+                continue
+            s = kind_row(sel)
+            timeouts = sum(r["outcome"] == "timeout" for r in sel)
+            other = s["n"] - round(s["reached"] * s["n"]) - s["collisions"] - timeouts
+            lines.append(f"| {kind} | {planner} | {s['n']} | {s['reached']:.1%} | {s['collisions']} | {timeouts} | "
+                         f"{other} | {s['min_clearance']:.1f} | {s['below']} | {s['median']:.3f} | {s['p95']:.3f} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("episodes", nargs="+", help="episodes.csv files written by pgoa bench")
     p.add_argument("--planner", default="pgoa")
     p.add_argument("--seeds", default="1001-1300")
+    p.add_argument("--compare", help="planners for one side-by-side Markdown table, comma-separated")
     args = p.parse_args(argv)
     seeds = set(bench.parse_seeds(args.seeds))
+    wanted = args.compare.split(",") if args.compare else [args.planner]
     table = {}
     for path in args.episodes:
-        for r in bench.read_table(path):
-            if r["planner"] == args.planner and r["seed"] in seeds:
-                table[bench.episode_key(r)] = r
-    if not table:
-        print(f"error: no {args.planner} episode with seeds {args.seeds}", file=sys.stderr)
+        try:
+            for r in bench.read_table(path):
+                if r["planner"] in wanted and r["seed"] in seeds:
+                    table[bench.episode_key(r)] = r
+        except OSError as e:
+            print(f"error: {path}: {e.strerror}", file=sys.stderr)
+            return 2
+    missing = [w for w in wanted if not any(r["planner"] == w for r in table.values())]
+    if missing:
+        print(f"error: no {', '.join(missing)} episode with seeds {args.seeds}", file=sys.stderr)
         return 2
+    if args.compare:
+        print(comparison_markdown(list(table.values()), wanted))
+        return 0
     rows = list(table.values())
     kinds = [k for k in bench.all_kinds() if any(r["kind"] == k for r in rows)]
     print(f"{args.planner}, seeds {args.seeds}: {len(rows)} episodes")
