@@ -254,6 +254,33 @@ def _wall_limit(seconds: float | None):
         signal.signal(signal.SIGALRM, previous)
 
 
+def episode_scenario(kind: str, seed: int, planner: str | None = None, *, path: str | None = None,
+                     text: str | None = None, duration: float | None = None):
+    """The scenario of the bench's episode (kind, planner, seed), so that any row can be run
+    again on its own (``pgoa run --kind KIND --seed N``).
+
+    A paper kind reads its file (`text` if given, else `path`, else from
+    :func:`scenarios_dir`) with `seed` for its random obstacles and sonar noise, and the
+    vortex is then perturbed by :func:`vortex_variant`; a generated family is built by
+    :func:`pgoa_drake.scenario_families.generate`. `planner` and `duration` override the
+    scenario's when given.
+    """
+    from pgoa_drake.scenario import parse_scenario, with_overrides
+
+    if kind not in KINDS:
+        from pgoa_drake.scenario_families import generate
+
+        return with_overrides(generate(kind, seed), planner=planner, duration=duration)
+    if text is None:
+        path = str(path or scenarios_dir() / KINDS[kind])
+        try:
+            text = Path(path).read_text()
+        except OSError as e:
+            raise BenchError(f"{path}: {e.strerror or e}") from None
+    scenario = with_overrides(parse_scenario(text, path), seed=seed, planner=planner, duration=duration)
+    return vortex_variant(scenario, seed) if kind == "vortex" else scenario
+
+
 def run_job(job: tuple) -> dict:
     """Run one (kind, planner, seed, path, text, duration, wall_limit_s) job; never raises.
 
@@ -264,18 +291,9 @@ def run_job(job: tuple) -> dict:
     row = {c: None for c in COLUMNS}
     row.update(kind=kind, planner=planner, seed=seed)
     try:
-        from pgoa_drake.scenario import parse_scenario, with_overrides
         from pgoa_drake.simulation import run_episode
 
-        if text is None:
-            from pgoa_drake.scenario_families import generate
-
-            scenario = with_overrides(generate(kind, seed), planner=planner, duration=duration)
-        else:
-            scenario = with_overrides(parse_scenario(text, path), seed=seed, planner=planner,
-                                      duration=duration)
-        if kind == "vortex":
-            scenario = vortex_variant(scenario, seed)
+        scenario = episode_scenario(kind, seed, planner, path=path, text=text, duration=duration)
         with _wall_limit(wall_limit_s):
             metrics = run_episode(scenario).metrics
         row.update({k: metrics.get(k) for k in METRIC_COLUMNS})

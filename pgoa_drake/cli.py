@@ -55,8 +55,9 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="simulate one episode of a scenario")
     run.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
-    run.add_argument("--kind", metavar="FAMILY", help="a generated scenario family instead of a file "
-                     "(u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered); --seed picks the map")
+    run.add_argument("--kind", metavar="KIND", help="a bench kind instead of a file: the episode "
+                     "'pgoa bench' runs for it at --seed (default 1): simple, dense, vortex, or a generated "
+                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered)")
     run.add_argument("--planner", help="planner name, overriding the scenario's")
     run.add_argument("--seed", type=int, help="seed for random obstacles and sonar noise")
     run.add_argument("--duration", type=float, help="simulated time limit [s], overriding the scenario's")
@@ -65,8 +66,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     sc = sub.add_parser("scenario", help="print the resolved scenario (random obstacles written out)")
     sc.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
-    sc.add_argument("--kind", metavar="FAMILY", help="a generated scenario family instead of a file; "
-                    "--seed picks the map (default 1)")
+    sc.add_argument("--kind", metavar="KIND", help="a bench kind instead of a file (simple, dense, vortex "
+                    "or a generated family); --seed picks the map (default 1)")
     sc.add_argument("--seed", type=int, help="seed for random obstacles (a family's map)")
     sub.add_parser("planners", help="list the available planners")
     b = sub.add_parser("bench", help="run many episodes (kinds x planners x seeds) and summarise them")
@@ -127,25 +128,28 @@ def _print_summary(m: dict) -> None:
 
 
 def _load(args, planner: str | None = None):
-    """The scenario of ``pgoa run`` / ``pgoa scenario``: the file, or the family map of --kind."""
-    from pgoa_drake.scenario import ScenarioError, load_scenario, with_overrides
+    """The scenario of ``pgoa run`` / ``pgoa scenario``: the file, or the bench's episode of
+    --kind at --seed (:func:`pgoa_drake.bench.episode_scenario`)."""
+    from pgoa_drake import bench
+    from pgoa_drake.scenario import ScenarioError, load_scenario
 
     source = f"pgoa {args.command}"
     if (args.scenario is None) == (args.kind is None):
-        raise ScenarioError("", "give a scenario file or --kind FAMILY (one of them)", source)
+        raise ScenarioError("", "give a scenario file or --kind KIND (one of them)", source)
     if args.scenario is not None:
         return load_scenario(args.scenario, seed=args.seed, planner=planner)
-    from pgoa_drake.scenario_families import FAMILIES, generate
-
-    if args.kind not in FAMILIES:
-        raise ScenarioError("--kind", f"unknown family '{args.kind}' (known: {', '.join(FAMILIES)})", source)
+    kinds = bench.all_kinds()
+    if args.kind not in kinds:
+        raise ScenarioError("--kind", f"unknown kind '{args.kind}' (known: {', '.join(kinds)})", source)
     seed = 1 if args.seed is None else args.seed
     if not 0 <= seed < 2**63:
         raise ScenarioError("--seed", f"must be in [0, 2**63 - 1], got {seed}", source)
     try:
-        return with_overrides(generate(args.kind, seed), planner=planner)
+        return bench.episode_scenario(args.kind, seed, planner)
     except ScenarioError as e:
         raise e.with_source(source) from None
+    except bench.BenchError as e:
+        raise ScenarioError("--kind", str(e), source) from None
 
 
 def _cmd_run(args) -> int:

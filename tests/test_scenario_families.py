@@ -2,6 +2,7 @@
 obstacle by more than D_s, a D_s-clear route on the known map), seeded, and reachable from
 the command line and the bench."""
 
+import json
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ import shapely
 
 from pgoa_drake import bench, oracle
 from pgoa_drake.cli import main
-from pgoa_drake.scenario import obstacle_polygon, parse_scenario, validate_scenario
+from pgoa_drake.scenario import load_scenario, obstacle_polygon, parse_scenario, validate_scenario
 from pgoa_drake.scenario_families import FAMILIES, generate
 
 SEEDS = {kind: range(1, 9) for kind in FAMILIES} | {"cluttered": range(1, 3)}
@@ -69,8 +70,8 @@ def test_scenario_command_writes_a_family_map_that_loads_back(capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["scenario", "--kind", "maze"], "error: pgoa scenario: --kind: unknown family 'maze'"),
-    (["scenario"], "error: pgoa scenario: give a scenario file or --kind FAMILY"),
+    (["scenario", "--kind", "maze"], "error: pgoa scenario: --kind: unknown kind 'maze'"),
+    (["scenario"], "error: pgoa scenario: give a scenario file or --kind KIND"),
     (["run", "scenarios/paper_vortex.yaml", "--kind", "u_trap"], "error: pgoa run: give a scenario file or --kind"),
     (["bench", "--kinds", "maze", "--out", "x"], "error: --kinds: unknown 'maze'"),
 ])
@@ -78,6 +79,23 @@ def test_bad_family_arguments_get_one_line_and_exit_2(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith(message) and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("kind", ["vortex", "dense", "c_trap"])
+def test_run_kind_replays_the_bench_episode(kind, capsys):
+    """`pgoa run --kind K --seed N` is the bench's episode (K, planner, N), paper kinds too
+    (the vortex perturbed by the seed), so a bench row can be looked at on its own."""
+    [job] = bench.make_jobs([kind], ["direct"], [7], bench.scenarios_dir(), duration=60.0, wall_limit_s=None)
+    row = bench.run_job(job)
+    assert main(["run", "--kind", kind, "--seed", "7", "--planner", "direct", "--duration", "60", "--json"]) == 0
+    ran = json.loads(capsys.readouterr().out)
+    assert row["error"] is None and (ran["outcome"], ran["path_length_m"]) == (row["outcome"], row["path_length_m"])
+    assert ran["scenario"] == row["scenario"]
+
+
+def test_a_vortex_kind_seed_is_its_variant():
+    assert bench.episode_scenario("vortex", 0) == load_scenario("scenarios/paper_vortex.yaml", seed=0)
+    assert bench.episode_scenario("vortex", 3).obstacles != bench.episode_scenario("vortex", 0).obstacles
 
 
 def test_bench_runs_a_family_by_name(tmp_path):
