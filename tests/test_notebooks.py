@@ -1,6 +1,5 @@
 """The notebooks run top to bottom (shortened by PGOA_NOTEBOOK_QUICK)."""
 
-import os
 from pathlib import Path
 
 import nbformat

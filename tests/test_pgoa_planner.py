@@ -18,7 +18,7 @@ from pgoa_drake.planners.pgoa import rules
 from pgoa_drake.planners.pgoa.memory import Progress, TrapState
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import Fallback, PgoaPlannerConfig
-from pgoa_drake.scenario import Scenario, StartConfig, Waypoint, WorldConfig, load_scenario
+from pgoa_drake.scenario import Scenario, WorldConfig, load_scenario
 from pgoa_drake.signals import MissionStatus, PlannerDiagnostics
 from pgoa_drake.simulation import run_episode
 from pgoa_drake.systems.planner_system import PlannerSystem
@@ -281,7 +281,6 @@ def test_escape_goes_back_until_out_of_the_trap(wall_deg, target, escape_index, 
 def _u_memory(planner):
     """A remembered U opening towards +x (base at x = -100, arms to x = 300, 200 m wide), the
     AUV inside it heading for the base, the target 300 m behind the base."""
-    from pgoa_drake.planners.route_over_memory import RouteMap
 
     def wall(a, b):
         return np.asarray(a, float) + np.linspace(0.0, 1.0, 200)[:, None] * (np.asarray(b, float) - a)

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from shapely.geometry import Polygon, box
+from shapely.geometry import box
 
 from pgoa_drake import sonar
 from pgoa_drake.config import PerceptionConfig, SonarConfig

@@ -6,8 +6,7 @@ import math
 from pathlib import Path
 
 import pytest
-import shapely
-from shapely.geometry import LineString, Point, Polygon, box
+from shapely.geometry import LineString, Point, box
 
 from pgoa_drake.planners.direct import DirectPlannerConfig
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig

@@ -5,7 +5,6 @@ the command line and the bench."""
 import json
 import math
 
-import numpy as np
 import pytest
 import shapely
 

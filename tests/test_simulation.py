@@ -9,9 +9,7 @@ import pytest
 from pgoa_drake.planners.direct import DirectPlannerConfig
 from pgoa_drake.scenario import (PolygonObstacle, Scenario, StartConfig, Waypoint, load_scenario,
                                  resolve_scenario)
-from pgoa_drake.simulation import build_diagram, run_episode, world_from_scenario
-from pgoa_drake.world import World
-from shapely.geometry import box
+from pgoa_drake.simulation import build_diagram, run_episode
 
 PAPER = ["paper_simple_convex", "paper_vortex", "paper_dense_convex"]
 
