@@ -3,7 +3,8 @@
 Runs paper_simple_convex (seed 1) to its end with each planner in ``PLANNERS`` (PGOA
 included when registered) and prints, per planner, the replan time p50 / p99 / max (the
 ``plan()`` call, as ``planner_diagnostics.plan_ms`` records it), the number of replans, the
-outcome, the path length against the oracle, and the episode's wall time.
+outcome, the path length against the oracle, the minimum clearance and the episode's wall
+time.
 Run: python benchmarks/bench_planners.py [scenario.yaml] [--seed N]
 """
 
@@ -11,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-
 
 from pgoa_drake import metrics
 from pgoa_drake.planners import PLANNERS
@@ -35,13 +35,14 @@ def main() -> None:
         m = ep.metrics
         rows.append((name, metrics.percentile(ms, 50), metrics.percentile(ms, 99),
                      float(ms.max()) if len(ms) else 0.0, len(ms), m["outcome"],
-                     m["path_length_m"], m["oracle_length_m"], m["wall_s"]))
+                     m["path_length_m"], m["oracle_length_m"], m["min_clearance_m"], m["wall_s"]))
     print(f"{Path(args.scenario).stem}, seed {args.seed}: per-replan plan() time")
-    head = ("planner", "p50 ms", "p99 ms", "max ms", "replans", "outcome", "path m", "oracle m", "wall s")
-    print("{:8s} {:>8s} {:>8s} {:>8s} {:>8s} {:>9s} {:>8s} {:>8s} {:>7s}".format(*head))
+    head = ("planner", "p50 ms", "p99 ms", "max ms", "replans", "outcome", "path m", "oracle m", "min clr m",
+            "wall s")
+    print("{:10s} {:>8s} {:>8s} {:>8s} {:>8s} {:>9s} {:>8s} {:>8s} {:>9s} {:>7s}".format(*head))
     for r in rows:
-        print(f"{r[0]:8s} {r[1]:8.3f} {r[2]:8.3f} {r[3]:8.2f} {r[4]:8d} {r[5]:>9s} {r[6]:8.0f} "
-              f"{r[7]:8.0f} {r[8]:7.2f}")
+        print(f"{r[0]:10s} {r[1]:8.3f} {r[2]:8.3f} {r[3]:8.2f} {r[4]:8d} {r[5]:>9s} {r[6]:8.0f} "
+              f"{r[7]:8.0f} {r[8]:9.1f} {r[9]:7.2f}")
 
 
 if __name__ == "__main__":

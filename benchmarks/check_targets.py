@@ -8,7 +8,8 @@ ratio over the episodes that reached. Then the trap families together, and each 
 with PASS or FAIL. Several files are read as one table (later rows replace earlier ones).
 
 With ``--compare pgoa,pgoa_paper,apf,...`` it prints instead one Markdown table of those
-planners side by side (the one in docs/results.md), over the seeds every one of them ran.
+planners side by side (the one in docs/results.md), over the seeds every one of them ran,
+then one row per planner over every kind (the ratios over the trap families).
 """
 
 from __future__ import annotations
@@ -62,6 +63,14 @@ def comparison_markdown(rows: list[dict], planners: list[str]) -> str:
             other = s["n"] - round(s["reached"] * s["n"]) - s["collisions"] - timeouts
             lines.append(f"| {kind} | {planner} | {s['n']} | {s['reached']:.1%} | {s['collisions']} | {timeouts} | "
                          f"{other} | {s['min_clearance']:.1f} | {s['below']} | {s['median']:.3f} | {s['p95']:.3f} |")
+    lines += ["", "| planner | episodes | reached | collision | < D_s-0.5 | trap families: ratio median | p95 |",
+              "|---|---|---|---|---|---|---|"]
+    for planner in planners:
+        s = kind_row([v[planner] for v in common.values()])
+        trap_rows = [v[planner] for (k, _), v in common.items() if k in TRAP_FAMILIES]
+        traps = kind_row(trap_rows) if trap_rows else None
+        ratio = f"{traps['median']:.3f} | {traps['p95']:.3f}" if traps else "- | -"
+        lines.append(f"| {planner} | {s['n']} | {s['reached']:.1%} | {s['collisions']} | {s['below']} | {ratio} |")
     return "\n".join(lines)
 
 

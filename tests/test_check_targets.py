@@ -54,6 +54,7 @@ def test_compare_uses_only_seeds_every_planner_ran(tmp_path, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[2] == "| spiral | pgoa | 2 | 100.0% | 0 | 0 | 0 | 30.0 | 0 | 1.200 | 1.200 |"
     assert lines[3] == "| spiral | apf | 2 | 50.0% | 0 | 1 | 0 | 30.0 | 0 | 1.500 | 1.500 |"
+    assert lines[-2:] == ["| pgoa | 2 | 100.0% | 0 | 0 | 1.200 | 1.200 |", "| apf | 2 | 50.0% | 0 | 0 | 1.500 | 1.500 |"]
 
 
 def test_a_planner_without_episodes_is_an_error(tmp_path, capsys):
