@@ -145,7 +145,7 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
                  bench_dir=None) -> list[Path]:
     """Run the episodes and write the figures, costs.csv and README.md; returns the paths.
     With `bench_dir` (a ``pgoa bench --out`` directory) also ``fig_cost_bench.png`` from
-    its summary.csv."""
+    its summary.csv, over the rows of `kinds`."""
     from pgoa_drake.bench import KINDS, BenchError, read_table, scenarios_dir
 
     summary = None
@@ -157,6 +157,11 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
         if not summary or "grid_cost_mean" not in summary[0]:
             raise BenchError(f"--bench: {Path(bench_dir) / 'summary.csv'}: no rows with grid_cost_mean "
                              "(written by an older pgoa bench?)")
+        # Fig. 16 is of the figure's environments; a bench of more kinds adds no bars.
+        summary = [s for s in summary if s["kind"] in kinds]
+        if not summary:
+            raise BenchError(f"--bench: {Path(bench_dir) / 'summary.csv'}: no rows of the kinds "
+                             f"{', '.join(kinds)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     kinds, planners = list(kinds), list(planners)

@@ -66,6 +66,14 @@ def test_figures_bench_without_summary_is_one_line_error(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and not (tmp_path / "f").exists()
 
 
+def test_figures_bench_draws_only_the_figures_kinds(tmp_path, capsys):
+    """A bench of other kinds than --kinds adds no bars: one line, nothing written."""
+    rc = main(["figures", "--out", str(tmp_path / "f"), "--kinds", "dense", "--bench", str(_bench_dir(tmp_path))])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.strip().endswith("summary.csv: no rows of the kinds dense")
+    assert len(err.splitlines()) == 1 and not (tmp_path / "f").exists()
+
+
 def test_read_table_types_cells(tmp_path):
     rows = bench.read_table(_bench_dir(tmp_path) / "summary.csv")
     vortex_apf = next(r for r in rows if (r["kind"], r["planner"]) == ("vortex", "apf"))
