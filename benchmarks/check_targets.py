@@ -21,8 +21,10 @@ import sys
 import numpy as np
 
 from pgoa_drake import bench
+from pgoa_drake.config import AuvConfig
 
-D_S = 25.0
+D_S = AuvConfig().safety_distance
+"""D_s of the default vehicle [m], which every shipped scenario and family uses."""
 TRAP_FAMILIES = ("u_trap", "c_trap", "spiral", "long_wall", "gap_barrier", "cluttered")
 TARGETS = {
     "reached": 0.99,               # share reached over every kind

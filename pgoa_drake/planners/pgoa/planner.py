@@ -589,7 +589,7 @@ class PgoaPlanner:
         # Only points the horizon can come within the safety band of take part in the solve;
         # the end's turning circle reaches 2 R_turn further.
         reach = speed_plan * c.step_s * c.horizon_steps + a.safety_distance + c.safety_margin
-        wide = near[dist <= reach + 2.0 * a.min_turn_radius]
+        wide = near[dist <= reach + 2.0 * a.min_turn_radius] if c.escape_check else None
         near = near[dist <= reach]
         first_turn = (speed_plan / decision.first_turn_radius
                       if decision.side and 0 < decision.first_turn_radius < math.inf else 0.0)
@@ -664,7 +664,7 @@ class PgoaPlanner:
             g = guidance_vector.point(goal, pos, a.avoidance_speed)
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
-        candidates += program.manoeuvres(n, bound, c.turn_steps)[3:]
+        candidates += program.turns_then_straight(n, bound, c.turn_steps)
         _, margins = costs_and_clearances(np.array(candidates), pos, psi, speed, c.step_s, inputs.goal,
                                           inputs.obstacles, inputs.weights)
         best = candidates[int(np.argmax(margins))]

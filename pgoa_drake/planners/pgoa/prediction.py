@@ -210,16 +210,23 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     return (float(J), grad), (d, np.tril(jac))
 
 
+def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`rollout` of each row of `rates` (G, N) at once: the headings psi_0 .. psi_N
+    (G, N + 1) and the predicted points (G, N, 2)."""
+    g = rates.shape[0]
+    psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(rates, axis=1)], axis=1)
+    psi_bar = psi[:, :-1] + 0.5 * h * rates
+    steps = u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
+    return psi, np.asarray(position, float)[:2] + np.cumsum(steps, axis=1)
+
+
 def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float,
                          goal: np.ndarray, obstacles: np.ndarray, w: CostWeights) -> tuple[np.ndarray, np.ndarray]:
     """Eq 28's cost (as :func:`cost_and_gradient`, without the gradient) and the smallest
     predicted distance to an obstacle, for each row of `rates` (G, N) at once: (G,), (G,)."""
     r = np.atleast_2d(np.asarray(rates, float))
     g, n = r.shape
-    psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(r, axis=1)], axis=1)
-    psi_bar = psi[:, :-1] + 0.5 * h * r
-    steps = u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
-    points = np.asarray(position, float)[:2] + np.cumsum(steps, axis=1)            # (G, N, 2)
+    _, points = batch_rollout(r, position, psi0, u, h)
     d, _ = nearest_distances(points.reshape(-1, 2), obstacles)
     d = d.reshape(g, n)
     s, _ = safety_term(d, w)
@@ -239,9 +246,8 @@ def escape_clearances(rates: np.ndarray, position, psi0: float, u: float, h: flo
     safety distance on such a circle leaves the AUV a way to turn round and loiter."""
     r = np.atleast_2d(np.asarray(rates, float))
     g = r.shape[0]
-    psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(r, axis=1)], axis=1)
-    psi_bar = psi[:, :-1] + 0.5 * h * r
-    end = np.asarray(position, float)[:2] + u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], -1).sum(axis=1)
+    psi, points = batch_rollout(r, position, psi0, u, h)
+    end = points[:, -1]
     if not len(obstacles):
         return np.full(g, np.inf)
     normal = np.stack([-np.sin(psi[:, -1]), np.cos(psi[:, -1])], axis=-1)            # (G, 2), to the left

@@ -189,9 +189,15 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
 
 
 def manoeuvres(n: int, bound: float, turn_steps=(1, 2, 3, 5)) -> list[np.ndarray]:
-    """Straight, hard left and right for the whole horizon, and hard left / right for the
-    first k steps of `turn_steps` then straight: (n,) rate sequences."""
-    out = [np.zeros(n), np.full(n, bound), np.full(n, -bound)]
+    """Straight, hard left and right for the whole horizon, then :func:`turns_then_straight`:
+    (n,) rate sequences."""
+    return [np.zeros(n), np.full(n, bound), np.full(n, -bound)] + turns_then_straight(n, bound, turn_steps)
+
+
+def turns_then_straight(n: int, bound: float, turn_steps=(1, 2, 3, 5)) -> list[np.ndarray]:
+    """Hard left, then hard right, for the first k steps of each k in `turn_steps` (0 < k <
+    n), then straight: (n,) rate sequences."""
+    out = []
     for k in turn_steps:
         if 0 < k < n:
             for sign in (1.0, -1.0):
