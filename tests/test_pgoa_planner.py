@@ -314,12 +314,32 @@ def test_route_strategy_leaves_a_u_by_its_mouth():
     assert paper.step_mode(scene, dc.replace(paper.initial_memory(), obstacles=mem.obstacles))[0] == Mode.DETOUR
 
 
-def test_the_rule_point_fallback_needs_a_turn_that_keeps_the_distance(monkeypatch):
+@pytest.mark.parametrize("y, side", [(50.0, rules.LEFT), (-50.0, rules.RIGHT)], ids=["near_left_arm", "near_right_arm"])
+def test_route_behind_turns_to_the_side_with_room(y, side):
+    """In the U of _u_memory, facing the base 50 m from one arm: the route out of the mouth
+    starts to the right (a slight climb out of its cell row) in both cases, but at y = +50
+    the right-hand turning circle runs into the arm. The fan-edge point is then on the left,
+    where the circle keeps 50 m; at y = -50 the route's side has room and is kept."""
+    planner = make_planner(PgoaPlannerConfig(trap_strategy="route"), SCENARIO)
+    _, mem = _u_memory(planner)
+    state = np.array([0.0, y, math.pi, 2.0])
+    near = planner._relevant_points(mem.obstacles, state[:2], 2.0)
+    left, right = pgoa_planner.prediction.turning_circle_clearances(state[:2], math.pi, 25.0, near)[0]
+    assert (right if y > 0 else left) < 5.0 and (left if y > 0 else right) > 45.0
+    scene = planner.scene(0.0, state[:3], [-400.0, 0.0], near, EMPTY)
+    mode, obs, new = planner.step_mode(scene, mem)
+    goal = planner.guide(mode, scene, obs, new)[0].goal
+    assert mode == Mode.ROUTE
+    assert rules.bearing_of(goal, scene.pose) == pytest.approx(side * 0.5 * SCENARIO.sonar.fov)
+
+
+@pytest.mark.parametrize("rank", pgoa_planner.EMERGENCY_RANKS)
+def test_the_rule_point_fallback_needs_a_turn_that_keeps_the_distance(monkeypatch, rank):
     """The guidance point lies 90 deg to the left, 100 m off; the straight line to it keeps
     30 m from a wall ahead-left, but the AUV cannot turn on the spot: turning towards it on
     its 25 m circle takes it within 10 m of the wall. So the fallback is the emergency
     manoeuvre, not the line of sight to the point."""
-    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    planner = make_planner(PgoaPlannerConfig(emergency_rank=rank), SCENARIO)
     monkeypatch.setattr(pgoa_planner.program, "solve", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("x")))
     wall = np.column_stack([np.full(36, 30.0), np.linspace(-10.0, 60.0, 36)])
     assert rules.segment_clearance(wall, STATE[:2], [0.0, 100.0]) >= SCENARIO.auv.safety_distance
@@ -331,3 +351,8 @@ def test_the_rule_point_fallback_needs_a_turn_that_keeps_the_distance(monkeypatc
     world = World([box(29.0, -10.0, 31.0, 60.0)])
     assert world.clearance(towards.points).min() < 15.0                           # the turn towards it
     assert world.clearance(res.predicted).min() > world.clearance(towards.points).min()   # the manoeuvre instead
+
+
+def test_an_unknown_emergency_rank_is_refused():
+    with pytest.raises(ValueError, match="planner.emergency_rank"):
+        make_planner(PgoaPlannerConfig(emergency_rank="bold"), SCENARIO)

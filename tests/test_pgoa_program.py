@@ -168,3 +168,22 @@ def test_the_fused_evaluation_matches_its_parts(seed):
     fd = [(prediction.cost_constraint_and_gradients(r + eps * e, pos, psi0, u, h, goal, obs, w)[0][0] - J) / eps
           for e in np.eye(10)]
     assert grad == pytest.approx(np.array(fd), rel=1e-3, abs=1e-5)
+
+
+def test_turning_circle_clearances_by_hand():
+    # At the origin heading +y: the left circle is centred (-25, 0), the right (25, 0). A
+    # point at (-60, 0) is 35 - 25 = 10 m from the left circle and 85 - 25 = 60 m from the right.
+    d = prediction.turning_circle_clearances([[0.0, 0.0]], [0.5 * np.pi], 25.0, np.array([[-60.0, 0.0]]),
+                                             n_points=360)
+    assert d[0] == pytest.approx([10.0, 60.0], abs=0.05)
+    assert np.isinf(prediction.turning_circle_clearances([[0.0, 0.0]], [0.0], 25.0, np.zeros((0, 2)))).all()
+
+
+def test_longest_clear_prefers_the_plan_that_keeps_the_distance_longest():
+    d = np.array([[30.0, 26.0, 10.0, 40.0],     # keeps 25 m for 2 steps
+                  [24.0, 50.0, 50.0, 50.0],     # for none, however wide later
+                  [30.0, 28.0, 27.0, 12.0],     # for 3
+                  [30.0, 29.0, 26.0, 20.0]])    # for 3 too, and comes less close: this one
+    assert prediction.longest_clear(d, 25.0) == 3
+    assert prediction.longest_clear(d[:3], 25.0) == 2
+    assert prediction.longest_clear(np.full((2, 3), 30.0) + [[0.0], [1.0]], 25.0) == 1   # all clear: the wider

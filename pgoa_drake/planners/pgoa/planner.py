@@ -37,6 +37,9 @@ from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
 from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible, resample
 from pgoa_drake.vehicle import wrap_angle
 
+EMERGENCY_RANKS = ("longest_clear", "widest")
+"""``PgoaPlannerConfig.emergency_rank`` values."""
+
 
 @dc.dataclass
 class PgoaPlannerConfig:
@@ -144,6 +147,12 @@ class PgoaPlannerConfig:
     """Already closer than D_s, constraint (b) asks for the current clearance less this [m]."""
     emergency_turns: int = 9
     """Constant turns over [-bound, bound] tried by the emergency fallback."""
+    emergency_rank: str = "longest_clear"
+    """How the emergency fallback ranks its manoeuvres: ``longest_clear`` (beyond the paper)
+    takes the one that keeps the distance for the most leading steps, the closest approach
+    breaking ties, so that in clutter where no plan stays clear over the whole horizon the
+    AUV keeps the most replans to find a way; ``widest`` (the earlier reading of Rule 2's
+    emergency turn) takes the one whose closest approach is the largest."""
     turn_steps: list[int] = dc.field(default_factory=lambda: [1, 2, 3, 5])
     """A hard turn for this many steps, then straight: manoeuvres tried as the program's
     starts and by the emergency fallback (each way) [steps of step_s]."""
@@ -209,6 +218,9 @@ class PgoaPlanner:
     def __init__(self, config: PgoaPlannerConfig, scenario):
         if config.solver not in program.SOLVERS:
             raise ValueError(f"planner.solver: must be one of {', '.join(program.SOLVERS)}, got '{config.solver}'")
+        if config.emergency_rank not in EMERGENCY_RANKS:
+            raise ValueError(f"planner.emergency_rank: must be one of {', '.join(EMERGENCY_RANKS)}, "
+                             f"got '{config.emergency_rank}'")
         if config.trap_strategy not in TRAP_STRATEGIES:
             raise ValueError(f"planner.trap_strategy: must be one of {', '.join(TRAP_STRATEGIES)}, "
                              f"got '{config.trap_strategy}'")
@@ -340,7 +352,9 @@ class PgoaPlanner:
         (so what is in the way has been seen) and that the AUV reaches in a straight line
         keeping D_s (or, already closer, its clearance less clearance_relax). If the route
         leaves the fan, the fan's edge at l_s on the side it turns to (as the paper's step 5
-        does for an obstacle that fills the fan). None if there is no route."""
+        does for an obstacle that fills the fan), or on the other side when the route side's
+        turning circle would not keep the distance and the other's has more room. None if
+        there is no route."""
         c = self.config
         route = route_map.route(scene.pos, scene.target)
         if route is None:
@@ -354,6 +368,14 @@ class PgoaPlanner:
         points, _ = resample(route, c.route_step, c.route_lookahead)
         ahead = points[np.hypot(*(points - scene.pos).T) >= c.route_step][:1]
         side = LEFT if len(ahead) and rules.bearing_of(ahead[0], scene.pose) >= 0.0 else RIGHT
+        # A route that leaves the fan needs a hard turn: towards the route's side if that
+        # side's turning circle keeps the distance, else towards the side with more room
+        # (in a pocket the route's side can be the one a turn cannot clear).
+        left, right = prediction.turning_circle_clearances(scene.pos, scene.pose[2], self.auv.min_turn_radius,
+                                                           scene.near)[0]
+        room = left if side == LEFT else right
+        if room < self._allowed_clearance(nearest) and max(left, right) > room:
+            side = -side
         return rules.fan_edge_point(scene.pose, side, self.sonar.fov, self.perception_config.l_s)
 
     def _allowed_clearance(self, nearest: float) -> float:
@@ -665,9 +687,10 @@ class PgoaPlanner:
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
         candidates += program.turns_then_straight(n, bound, c.turn_steps)
-        _, margins = costs_and_clearances(np.array(candidates), pos, psi, speed, c.step_s, inputs.goal,
-                                          inputs.obstacles, inputs.weights)
-        best = candidates[int(np.argmax(margins))]
+        _, distances = prediction.predicted_distances(np.array(candidates), pos, psi, speed, c.step_s,
+                                                      inputs.obstacles)
+        best = candidates[prediction.longest_clear(distances, needed) if c.emergency_rank == "longest_clear"
+                          else int(np.argmax(distances.min(axis=1)))]
         ro = rollout(best, pos, psi, speed, c.step_s)
         g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound)
         return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,

@@ -220,15 +220,34 @@ def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float) 
     return psi, np.asarray(position, float)[:2] + np.cumsum(steps, axis=1)
 
 
+def predicted_distances(rates: np.ndarray, position, psi0: float, u: float, h: float,
+                        obstacles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each row of `rates` (G, N): the predicted points (G, N, 2) and each one's distance
+    to the nearest obstacle point (G, N; inf with none)."""
+    r = np.atleast_2d(np.asarray(rates, float))
+    _, points = batch_rollout(r, position, psi0, u, h)
+    d, _ = nearest_distances(points.reshape(-1, 2), obstacles)
+    return points, d.reshape(r.shape)
+
+
+def longest_clear(distances: np.ndarray, needed: float) -> int:
+    """The row of `distances` (G, N) that keeps `needed` for the most leading steps, the
+    larger smallest distance breaking ties: in clutter where no plan keeps the distance over
+    the whole horizon, the one that keeps it longest leaves the most replans to find a way
+    (a time-to-violation choice, beyond the paper)."""
+    d = np.atleast_2d(distances)
+    short = d < needed
+    kept = np.where(short.any(axis=1), np.argmax(short, axis=1), d.shape[1])
+    return int(np.lexsort((d.min(axis=1), kept))[-1])
+
+
 def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float,
                          goal: np.ndarray, obstacles: np.ndarray, w: CostWeights) -> tuple[np.ndarray, np.ndarray]:
     """Eq 28's cost (as :func:`cost_and_gradient`, without the gradient) and the smallest
     predicted distance to an obstacle, for each row of `rates` (G, N) at once: (G,), (G,)."""
     r = np.atleast_2d(np.asarray(rates, float))
-    g, n = r.shape
-    _, points = batch_rollout(r, position, psi0, u, h)
-    d, _ = nearest_distances(points.reshape(-1, 2), obstacles)
-    d = d.reshape(g, n)
+    n = r.shape[1]
+    points, d = predicted_distances(r, position, psi0, u, h, obstacles)
     s, _ = safety_term(d, w)
     a, _ = area_term(d, w)
     scale = max(u * h * n, 1e-6)
@@ -238,6 +257,28 @@ def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: 
     return costs, d.min(axis=1)
 
 
+def turning_circle_clearances(positions, headings, radius: float, obstacles: np.ndarray,
+                              n_points: int = 16) -> np.ndarray:
+    """For each pose (G positions (G, 2), headings (G,)): the smallest distance from the full
+    turning circle of `radius` tangent to it on the left (column 0) and on the right
+    (column 1) to an obstacle point: (G, 2), inf with none."""
+    end = np.atleast_2d(np.asarray(positions, float))
+    psi = np.atleast_1d(np.asarray(headings, float))
+    g = len(end)
+    if not len(obstacles):
+        return np.full((g, 2), np.inf)
+    normal = np.stack([-np.sin(psi), np.cos(psi)], axis=-1)                           # (G, 2), to the left
+    theta = np.linspace(0.0, 2.0 * math.pi, n_points, endpoint=False)
+    ring = radius * np.stack([np.cos(theta), np.sin(theta)], axis=-1)                  # (P, 2)
+    out = np.empty((g, 2))
+    for column, side in enumerate((1.0, -1.0)):
+        centres = end + side * radius * normal                                         # (G, 2)
+        points = (centres[:, None, :] + ring[None, :, :]).reshape(-1, 2)
+        d, _ = nearest_distances(points, obstacles)
+        out[:, column] = d.reshape(g, n_points).min(axis=1)
+    return out
+
+
 def escape_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float, radius: float,
                       obstacles: np.ndarray, n_points: int = 16) -> np.ndarray:
     """For each row of `rates` (G, N): the larger, over the two sides, of the smallest
@@ -245,21 +286,8 @@ def escape_clearances(rates: np.ndarray, position, psi0: float, u: float, h: flo
     end of the horizon, to an obstacle point (inf with none). A plan whose end keeps the
     safety distance on such a circle leaves the AUV a way to turn round and loiter."""
     r = np.atleast_2d(np.asarray(rates, float))
-    g = r.shape[0]
     psi, points = batch_rollout(r, position, psi0, u, h)
-    end = points[:, -1]
-    if not len(obstacles):
-        return np.full(g, np.inf)
-    normal = np.stack([-np.sin(psi[:, -1]), np.cos(psi[:, -1])], axis=-1)            # (G, 2), to the left
-    theta = np.linspace(0.0, 2.0 * math.pi, n_points, endpoint=False)
-    ring = radius * np.stack([np.cos(theta), np.sin(theta)], axis=-1)                  # (P, 2)
-    best = np.full(g, -np.inf)
-    for side in (1.0, -1.0):
-        centres = end + side * radius * normal                                         # (G, 2)
-        points = (centres[:, None, :] + ring[None, :, :]).reshape(-1, 2)
-        d, _ = nearest_distances(points, obstacles)
-        best = np.maximum(best, d.reshape(g, n_points).min(axis=1))
-    return best
+    return turning_circle_clearances(points[:, -1], psi[:, -1], radius, obstacles, n_points).max(axis=1)
 
 
 def distance_constraint(rates: np.ndarray, position, psi0: float, u: float, h: float,
