@@ -1,7 +1,6 @@
 """The known-map oracle: exact cases by hand, errors, speed, and its lower-bound property."""
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -123,11 +122,10 @@ def test_episode_with_a_tight_start_reports_nan_and_why():
 
 
 @pytest.mark.parametrize("name", ["paper_vortex", "paper_dense_convex"])
-def test_fast_enough_for_once_per_episode(name):
+def test_paper_oracle_keeps_the_safety_distance(name):
+    # Its speed (under 0.5 s) is measured by benchmarks/bench_oracle.py, not here.
     scenario = resolve_scenario(load_scenario(f"scenarios/{name}.yaml"))
-    start = time.perf_counter()
     path = oracle.scenario_oracle(scenario)
-    assert time.perf_counter() - start < 0.5
     assert path.length > 0
     # The path keeps D_s (to within the chords' sagitta and the simplification).
     line = shapely.LineString(path.points)
