@@ -101,6 +101,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     builder.Connect(sonar.GetOutputPort("ping_state"), classifier.GetInputPort("state"))
     builder.Connect(sonar.GetOutputPort("ranges"), classifier.GetInputPort("ranges"))
     builder.Connect(classifier.GetOutputPort("perception"), planner.GetInputPort("perception"))
+    if planner.HasInputPort("nearest_return"):
+        builder.Connect(classifier.GetOutputPort("nearest_return"), planner.GetInputPort("nearest_return"))
     builder.Connect(state, planner.GetInputPort("state"))
     builder.Connect(mission.GetOutputPort("target"), planner.GetInputPort("target"))
     builder.Connect(state, los.GetInputPort("state"))

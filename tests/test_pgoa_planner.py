@@ -356,3 +356,42 @@ def test_the_rule_point_fallback_needs_a_turn_that_keeps_the_distance(monkeypatc
 def test_an_unknown_emergency_rank_is_refused():
     with pytest.raises(ValueError, match="planner.emergency_rank"):
         make_planner(PgoaPlannerConfig(emergency_rank="bold"), SCENARIO)
+
+
+HEAD_ON = {"wall": [[540, 700], [550, 700], [550, 1300], [540, 1300]],
+           "block": [[540, 950], [640, 950], [640, 1050], [540, 1050]]}
+"""A 600 m wall and a 100 m block across the way, their near face 40 m ahead of the start."""
+
+
+def _head_on(obstacle: str, config: PgoaPlannerConfig):
+    from pgoa_drake.scenario import PolygonObstacle, StartConfig, Waypoint
+
+    scenario = dc.replace(Scenario(), name=f"head_on_{obstacle}", duration=40.0,
+                          start=StartConfig(position=[500.0, 1000.0], psi_deg=0.0),
+                          mission=[Waypoint([1500.0, 1000.0])],
+                          obstacles=[PolygonObstacle(vertices=HEAD_ON[obstacle])], planner=config)
+    ep = run_episode(scenario)
+    turning = np.flatnonzero(np.abs(ep.log["heading_rate_cmd"][:, 0]) > 0.02)
+    return ep.metrics["min_clearance_m"], float(ep.log["t"][turning[0]])
+
+
+@pytest.mark.parametrize("obstacle", sorted(HEAD_ON))
+def test_head_on_at_cruise_speed_first_seen_40_m_ahead(obstacle):
+    """A full turn at R_turn = 25 m reaches 25 m forward, so 15 m is possible from 40 m: the
+    emergency reaction turns at the first ping that shows it (0.1 s; the first replan, at
+    0 s, precedes any ping) at the full rate of the cruise speed, and passes at >= 12 m. The
+    paper's behaviour (a replan every second, the avoidance speed's rate bound) comes closer."""
+    clearance, first_turn = _head_on(obstacle, PgoaPlannerConfig())
+    assert clearance >= 12.0 and first_turn <= 0.3
+    paper_clearance, paper_first_turn = _head_on(obstacle, PgoaPlannerConfig(emergency_reaction=False))
+    assert paper_clearance < clearance and paper_first_turn > 1.0
+
+
+@pytest.mark.parametrize("nearest_return, at_plan, urgent", [(30.0, math.inf, True), (30.0, 35.0, False),
+                                                             (45.0, math.inf, False), (39.9, 40.0, True)])
+def test_urgent_means_newly_inside_l_d(nearest_return, at_plan, urgent):
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    memory = dc.replace(planner.initial_memory(), nearest_at_plan=at_plan)
+    assert planner.urgent(0.0, STATE, nearest_return, memory) is urgent
+    assert planner.check_period == SCENARIO.sonar.ping_period
+    assert make_planner(PgoaPlannerConfig(emergency_reaction=False), SCENARIO).check_period is None

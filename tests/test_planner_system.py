@@ -94,3 +94,42 @@ def test_every_planner_that_remembers_also_remembers_the_geofence():
         planner = make_planner(default_planner_config(name), scenario)
         memory = planner.plan(0.0, state, p, np.array([1000.0, 1000.0]), planner.initial_memory()).memory
         assert len(memory.obstacles) > 0 and memory.obstacles.points[:, 0].max() < 0.0, name
+
+
+def _pgoa_system(emergency_reaction: bool):
+    from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
+    from pgoa_drake.scenario import Scenario
+
+    return PlannerSystem(make_planner(PgoaPlannerConfig(emergency_reaction=emergency_reaction), Scenario()), 3.5)
+
+
+@pytest.mark.parametrize("nearest, urgent", [(30.0, 1), (50.0, 0), (np.inf, 0)])
+def test_a_return_newly_inside_l_d_is_replanned_at_the_next_ping(nearest, urgent):
+    """Periodic replans at 0 and 1 s; with the latest ping's nearest return inside l_d (40 m)
+    and none at the last replan, one more at the next ping (0.1 s), and only one, although
+    the fixed (empty) perception never clears the urgency."""
+    from pydrake.systems.analysis import Simulator
+
+    from pgoa_drake.perception import perceive
+    from pgoa_drake.scenario import Scenario
+
+    system = _pgoa_system(True)
+    ctx = system.CreateDefaultContext()
+    cfg = Scenario()
+    system.GetInputPort("state").FixValue(ctx, [1000.0, 1000.0, 0.0, 3.5])     # far from the world's edge
+    system.GetInputPort("target").FixValue(ctx, [1500.0, 1000.0])
+    system.GetInputPort("perception").FixValue(ctx, perceive(np.zeros(cfg.sonar.n_beams), np.zeros(3), cfg.sonar,
+                                                             cfg.perception))
+    system.GetInputPort("nearest_return").FixValue(ctx, [nearest])
+    sim = Simulator(system, ctx)
+    sim.AdvanceTo(0.95)
+    plan = system.plan_state(sim.get_context())
+    assert (plan.replans, plan.urgent_replans) == (1 + urgent, urgent)
+    sim.AdvanceTo(1.05)                                          # the periodic replan at 1 s
+    plan = system.plan_state(sim.get_context())
+    assert plan.replans == 2 + urgent and not plan.urgent_pending
+
+
+def test_without_the_emergency_reaction_there_is_no_nearest_return_input():
+    assert not _pgoa_system(False).HasInputPort("nearest_return")
+    assert _pgoa_system(True).HasInputPort("nearest_return")

@@ -73,6 +73,22 @@ class Planner(Protocol):
         ...
 
 
+@runtime_checkable
+class ReactsBetweenReplans(Protocol):
+    """A planner that may need to replan before its next periodic replan (PGOA's emergency
+    reaction). :class:`~pgoa_drake.systems.planner_system.PlannerSystem` then looks every
+    ``check_period`` seconds (the sonar's ping period) and replans at once when ``urgent``
+    says so; the periodic replans keep their times."""
+
+    check_period: float | None
+    """Seconds between checks; None: no checks (replans at ``config.replan_period`` only)."""
+
+    def urgent(self, t: float, state: np.ndarray, nearest_return: float, memory: Any) -> bool:
+        """Whether the latest ping, whose nearest return is `nearest_return` metres off (inf
+        with none), calls for a replan now (cheap: it runs at every ping)."""
+        ...
+
+
 MAX_PREDICTED = 20
 """Length of the `predicted_path` output: up to this many (x, y) points, NaN-padded."""
 

@@ -17,7 +17,9 @@ class ObstacleClassifier(LeafSystem):
     ``ranges`` (n_beams). Outputs ``perception`` (abstract ``Perception``, immutable, so
     sharing one object between readers is safe) and ``perception_summary``
     (``Perception.summary_vector()``, fields ``SUMMARY_FIELDS``). Both are cached by
-    Drake and recomputed only when an input changes.
+    Drake and recomputed only when an input changes. Output ``nearest_return`` (1) is the
+    nearest return's range [m] (inf with none), from the ranges alone, so a reader that
+    looks at every ping (PGOA's emergency reaction) does not make it perceive every ping.
     """
 
     def __init__(self, sonar_config: SonarConfig, perception_config: PerceptionConfig):
@@ -33,6 +35,8 @@ class ObstacleClassifier(LeafSystem):
         self._perception = self.DeclareAbstractOutputPort(
             "perception", alloc=lambda: AbstractValue.Make(empty),
             calc=self._calc_perception, prerequisites_of_calc=inputs)
+        self.DeclareVectorOutputPort("nearest_return", 1, self._calc_nearest,
+                                     prerequisites_of_calc={self.input_port_ticket(self._ranges.get_index())})
         self.DeclareVectorOutputPort(
             "perception_summary", len(SUMMARY_FIELDS), self._calc_summary,
             prerequisites_of_calc={self._perception.cache_entry().ticket()})
@@ -44,3 +48,8 @@ class ObstacleClassifier(LeafSystem):
 
     def _calc_summary(self, context, output) -> None:
         output.SetFromVector(self._perception.Eval(context).summary_vector())
+
+    def _calc_nearest(self, context, output) -> None:
+        ranges = self._ranges.Eval(context)
+        hits = ranges[ranges > 0.0]
+        output.SetAtIndex(0, float(hits.min()) if len(hits) else np.inf)

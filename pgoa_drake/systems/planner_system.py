@@ -1,16 +1,21 @@
 """PlannerSystem: the planner port contract, around any pure planner object.
 
-Inputs ``state`` (4), ``perception`` (abstract), ``target`` (2);
+Inputs ``state`` (4), ``perception`` (abstract), ``target`` (2), and for a planner that
+reacts between replans ``nearest_return`` (1, the latest ping's nearest range [m]);
 outputs ``guidance`` (8), ``planner_diagnostics`` (see
 :data:`pgoa_drake.planners.base.DIAGNOSTIC_FIELDS`) and ``predicted_path``
 (2 x MAX_PREDICTED, NaN-padded; all NaN for planners that predict nothing). The plan is kept in abstract state
 and recomputed by a periodic unrestricted update every ``replan_period``, never in an
-output calc (which may run many times per step).
+output calc (which may run many times per step). A planner that reacts between replans
+(:class:`~pgoa_drake.planners.base.ReactsBetweenReplans`) is instead looked at every
+``check_period``: it replans when a periodic replan is due or when it says the scan is
+urgent.
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 import time
 from typing import Any
 
@@ -21,7 +26,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from pgoa_drake import guidance_vector
 from pgoa_drake.immutable import Immutable, frozen
 from pgoa_drake.guidance_vector import GUIDANCE_SIZE
-from pgoa_drake.planners.base import (DIAGNOSTIC_SIZE, MAX_PREDICTED, Planner, PlanResult,
+from pgoa_drake.planners.base import (DIAGNOSTIC_SIZE, MAX_PREDICTED, Planner, PlanResult, ReactsBetweenReplans,
                                       diagnostics_vector, predicted_vector)
 
 
@@ -34,6 +39,12 @@ class PlannerState(Immutable):
     predicted: np.ndarray
     memory: Any
     replans: int = 0
+    urgent_replans: int = 0
+    """Replans made between the periodic ones because the planner said a scan was urgent."""
+    next_replan: float = 0.0
+    """When the next periodic replan is due [s] (used with per-ping checks only)."""
+    urgent_pending: bool = False
+    """An urgent replan was made since the last periodic one."""
 
 
 class PlannerSystem(LeafSystem):
@@ -54,7 +65,12 @@ class PlannerSystem(LeafSystem):
                                      prerequisites_of_calc={self.all_state_ticket()})
         self.DeclareVectorOutputPort("predicted_path", 2 * MAX_PREDICTED, self._calc_predicted,
                                      prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclarePeriodicUnrestrictedUpdateEvent(planner.config.replan_period, 0.0, self._replan)
+        check = planner.check_period if isinstance(planner, ReactsBetweenReplans) else None
+        if check:
+            self._nearest = self.DeclareVectorInputPort("nearest_return", 1)
+            self.DeclarePeriodicUnrestrictedUpdateEvent(check, 0.0, self._check)
+        else:
+            self.DeclarePeriodicUnrestrictedUpdateEvent(planner.config.replan_period, 0.0, self._replan)
         # Forced too, so tests and tools can replan on demand (CalcForcedUnrestrictedUpdate).
         self.DeclareForcedUnrestrictedUpdateEvent(self._replan)
 
@@ -65,7 +81,24 @@ class PlannerSystem(LeafSystem):
     def plan_state(self, context) -> PlannerState:
         return context.get_abstract_state(self._plan_index).get_value()
 
-    def _replan(self, context, state):
+    def _check(self, context, state):
+        """At a check: the periodic replan if it is due, else a replan only if the scan is urgent."""
+        previous = self.plan_state(context)
+        t = context.get_time()
+        # Due within a thousandth of a check period: k checks of 0.1 s add up to k / 10 s
+        # only to rounding.
+        if t >= previous.next_replan - 1e-3 * self.planner.check_period:
+            return self._replan(context, state)
+        # At most one urgent replan between two periodic ones: a planner whose urgency its
+        # own replan does not clear must not solve at every ping.
+        if previous.urgent_pending:
+            return EventStatus.DidNothing()
+        nearest = float(self._nearest.Eval(context)[0])
+        if not self.planner.urgent(t, self._state.Eval(context), nearest, previous.memory):
+            return EventStatus.DidNothing()
+        return self._replan(context, state, urgent=True)
+
+    def _replan(self, context, state, urgent: bool = False):
         previous = self.plan_state(context)
         perception = self._perception.Eval(context) if self.planner.needs_perception else None
         start = time.perf_counter()
@@ -74,9 +107,13 @@ class PlannerSystem(LeafSystem):
             previous.memory)
         plan_ms = 1e3 * (time.perf_counter() - start)
         replans = previous.replans + 1
+        period = self.replan_period
+        next_replan = (previous.next_replan if urgent
+                       else period * (math.floor(context.get_time() / period + 0.5) + 1))
         new = PlannerState(frozen(np.array(result.guidance, float)),
                            frozen(diagnostics_vector(result, plan_ms, replans)),
-                           frozen(predicted_vector(result)), result.memory, replans)
+                           frozen(predicted_vector(result)), result.memory, replans,
+                           previous.urgent_replans + urgent, next_replan, urgent)
         state.get_mutable_abstract_state(self._plan_index).set_value(new)
         return EventStatus.Succeeded()
 

@@ -112,3 +112,6 @@ class PgoaMemory(Immutable):
     cache: SolveCache = SolveCache()
     route_map: RouteMap | None = None
     """The remembered map the route strategy plans over (None for the paper strategy)."""
+    nearest_at_plan: float = math.inf
+    """The nearest remembered return at the last replan [m]: a scan whose nearest return is
+    inside l_d when this was not is urgent (the emergency reaction)."""

@@ -147,6 +147,11 @@ class PgoaPlannerConfig:
     """Already closer than D_s, constraint (b) asks for the current clearance less this [m]."""
     emergency_turns: int = 9
     """Constant turns over [-bound, bound] tried by the emergency fallback."""
+    emergency_reaction: bool = True
+    """Beyond the paper (which replans every replan_period only): a scan with a return inside
+    l_d when the last replan had none there is replanned at once, at that ping; and with a
+    remembered return inside l_d the program may turn at the full rate of the current speed
+    (the turning radius R_turn), not the avoidance speed's. False: the paper's behaviour."""
     emergency_rank: str = "longest_clear"
     """How the emergency fallback ranks its manoeuvres: ``longest_clear`` (beyond the paper)
     takes the one that keeps the distance for the most leading steps, the closest approach
@@ -211,6 +216,11 @@ class Scene:
     def pos(self) -> np.ndarray:
         return self.pose[:2]
 
+    @property
+    def nearest(self) -> float:
+        """Distance to the nearest of `near` [m] (inf with none)."""
+        return float(np.min(np.hypot(*(self.near - self.pos).T))) if len(self.near) else math.inf
+
 
 class PgoaPlanner:
     needs_perception = True
@@ -244,6 +254,17 @@ class PgoaPlanner:
                                     c.route_margin_cost) if c.trap_strategy == modes.ROUTE else None)
         return PgoaMemory(ObstacleMemory(horizon_s=c.memory_horizon_s), TrackMemory(), route_map=route_map)
 
+    @property
+    def check_period(self) -> float | None:
+        """With the emergency reaction, every sonar ping is looked at (:meth:`urgent`)."""
+        return self.sonar.ping_period if self.config.emergency_reaction else None
+
+    def urgent(self, t, state, nearest_return: float, memory: PgoaMemory) -> bool:
+        """The emergency reaction's trigger: a return inside l_d (Eq 35's emergency zone)
+        while the last replan had none there."""
+        l_d = self.perception_config.l_d
+        return nearest_return < l_d <= memory.nearest_at_plan
+
     # -- the replan -------------------------------------------------------------------------
     def plan(self, t, state, perception, target, memory: PgoaMemory) -> PlanResult:
         pos, psi, u = np.asarray(state[:2], float), float(state[2]), float(state[3])
@@ -253,6 +274,7 @@ class PgoaPlanner:
                          route_map=None if memory.route_map is None else memory.route_map.updated(returns))
         scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, self._relevant_points(obstacles, pos, u),
                            perception)
+        mem = dc.replace(mem, nearest_at_plan=scene.nearest)
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
         n_obs = perception.n_obstacles
@@ -315,7 +337,7 @@ class PgoaPlanner:
         blocked = rules.path_blocked(near, pos, scene.target, width, c.clear_length)
         if mem.route_map is not None:   # the remembered map may block the way beyond clear_length
             blocked = blocked or mem.route_map.segment_blocked(pos, scene.target)
-        nearest = float(np.min(np.hypot(*(near - pos).T))) if len(near) else math.inf
+        nearest = scene.nearest
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
             nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
@@ -605,9 +627,12 @@ class PgoaPlanner:
         c, a = self.config, self.auv
         pos, psi = pose[:2], pose[2]
         speed_plan = max(u, c.min_plan_speed)
-        bound = a.max_heading_rate(min(speed_plan, a.avoidance_speed))
         dist = np.hypot(*(near - pos).T) if len(near) else np.zeros(0)
         current = float(dist.min()) if len(near) else math.inf
+        # The plan is flown as arcs of its own radius, so in an emergency the rate bound of
+        # the current speed (radius R_turn) is as flyable as the avoidance speed's (wider).
+        emergency = c.emergency_reaction and current < self.perception_config.l_d
+        bound = a.max_heading_rate(speed_plan if emergency else min(speed_plan, a.avoidance_speed))
         # Only points the horizon can come within the safety band of take part in the solve;
         # the end's turning circle reaches 2 R_turn further.
         reach = speed_plan * c.step_s * c.horizon_steps + a.safety_distance + c.safety_margin
