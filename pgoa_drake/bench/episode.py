@@ -1,0 +1,87 @@
+"""One episode as a worker runs it: the wall-time limit, the row, the worker's memory."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+import threading
+
+from pgoa_drake.bench.jobs import episode_scenario
+from pgoa_drake.bench.tables import COLUMNS, METRIC_COLUMNS
+
+
+class EpisodeWallTimeout(BaseException):  # not Exception: no fallback may swallow it
+    pass
+
+
+@contextlib.contextmanager
+def _wall_limit(seconds: float | None):
+    """Raise EpisodeWallTimeout in this thread after `seconds` of wall time (SIGALRM: POSIX,
+    main thread only, so the local pool's workers; elsewhere, e.g. in a Dask worker's thread,
+    no limit). The alarm repeats every 50 ms after the limit: one raised inside a solver
+    callback can be swallowed by the solver, the next one outside it is not."""
+    usable = (seconds is not None and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread())
+    if not usable:
+        yield
+        return
+
+    def expire(signum, frame):
+        raise EpisodeWallTimeout(f"episode over its wall-time limit of {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds, 0.05)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def run_job(job: tuple) -> dict:
+    """Run one (kind, planner, seed, path, text, duration, wall_limit_s) job; never raises.
+
+    An episode that raises, or runs over its wall-time limit, gives a row with outcome
+    'error' and the message in 'error'.
+    """
+    kind, planner, seed, path, text, duration, wall_limit_s = job
+    row = {c: None for c in COLUMNS}
+    row.update(kind=kind, planner=planner, seed=seed)
+    try:
+        from pgoa_drake.simulation import run_episode
+
+        scenario = episode_scenario(kind, seed, planner, path=path, text=text, duration=duration)
+        with _wall_limit(wall_limit_s):
+            metrics = run_episode(scenario).metrics
+        row.update({k: metrics.get(k) for k in METRIC_COLUMNS})
+        row.update(kind=kind, planner=planner, seed=seed)
+    except (Exception, EpisodeWallTimeout) as e:  # an episode that raises is a result too
+        row.update(outcome="error", error=f"{type(e).__name__}: {e}".splitlines()[0])
+    row.update(_worker_memory())
+    return row
+
+
+_WORKER = {"episodes": 0, "first_rss_mb": 0.0}
+
+
+def _worker_memory() -> dict:
+    rss = round(resident_mb(), 1)
+    _WORKER["episodes"] += 1
+    if _WORKER["episodes"] == 1:
+        _WORKER["first_rss_mb"] = rss
+    return dict(worker_pid=os.getpid(), worker_episode=_WORKER["episodes"],
+                worker_rss_mb=rss, worker_rss_growth_mb=round(rss - _WORKER["first_rss_mb"], 1))
+
+
+def resident_mb() -> float:
+    """This process's resident set size now [MB] (Linux /proc; elsewhere its peak)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        import resource
+
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # kB on Linux, B on macOS
+        return peak / (2**20 if sys.platform == "darwin" else 2**10)

@@ -1,0 +1,134 @@
+"""What the bench runs: its kinds, its options parsed, one job per episode, and each
+episode's scenario."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+KINDS = {"simple": "paper_simple_convex.yaml", "dense": "paper_dense_convex.yaml",
+         "vortex": "paper_vortex.yaml"}
+"""The paper's kinds, each a scenario file of the scenarios directory. The generated
+families of :mod:`pgoa_drake.scenario_families` (``u_trap``, ``c_trap``, ...) are kinds too:
+:func:`all_kinds`."""
+
+
+def all_kinds() -> list[str]:
+    """Every kind the bench runs: the paper's three, then the generated families."""
+    from pgoa_drake.scenario_families import FAMILIES
+
+    return list(KINDS) + list(FAMILIES)
+
+
+EPISODE_WALL_LIMIT_S = 900.0
+"""Default wall-time limit of one episode: it becomes an ``error`` row, the bench goes on.
+Episodes take 1-30 s; the limit only catches a hang."""
+
+
+class BenchError(ValueError):
+    """Bad bench input; ``str()`` is the one-line message."""
+
+
+# -- input --------------------------------------------------------------------------------
+def parse_seeds(text: str) -> list[int]:
+    """'1-100', '3', '1,5,7-9' -> sorted unique seeds."""
+    seeds: set[int] = set()
+    try:
+        for part in text.split(","):
+            lo, dash, hi = part.strip().partition("-")
+            lo_i = int(lo)
+            hi_i = int(hi) if dash else lo_i
+            if lo_i < 0 or hi_i < lo_i:
+                raise ValueError
+            seeds.update(range(lo_i, hi_i + 1))
+    except ValueError:
+        raise BenchError(f"--seeds: expected e.g. '1-100' or '1,3,5-7' (seeds >= 0), got '{text}'") from None
+    return sorted(seeds)
+
+
+def parse_list(text: str, known: Iterable[str], option: str) -> list[str]:
+    """'a,b' -> ['a', 'b'], each checked against `known` (order kept, duplicates dropped)."""
+    known = list(known)
+    items = list(dict.fromkeys(s.strip() for s in text.split(",") if s.strip()))
+    if not items:
+        raise BenchError(f"{option}: empty list")
+    for item in items:
+        if item not in known:
+            raise BenchError(f"{option}: unknown '{item}' (known: {', '.join(known)})")
+    return items
+
+
+def scenarios_dir(given: str | None = None) -> Path:
+    """`given`, else ./scenarios, else the repository's scenarios/ beside the package."""
+    if given is not None:
+        d = Path(given)
+        if not d.is_dir():
+            raise BenchError(f"{given}: scenarios directory not found")
+        return d
+    for d in (Path.cwd() / "scenarios", Path(__file__).resolve().parents[2] / "scenarios"):
+        if d.is_dir():
+            return d
+    raise BenchError("scenarios/: not found in the current directory; pass --scenarios DIR")
+
+
+def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory: Path | None,
+              duration: float | None = None,
+              wall_limit_s: float | None = EPISODE_WALL_LIMIT_S) -> list[tuple]:
+    """One picklable tuple (kind, planner, seed, path, yaml_text, duration, wall_limit_s)
+    per episode (wall_limit_s None: no limit; path and yaml_text None for a generated
+    family, whose map the worker generates from the seed).
+
+    Each scenario file is read and validated here, once, so a bad file fails the whole
+    bench with one message instead of every episode.
+    """
+    from pgoa_drake.scenario import parse_scenario
+
+    if duration is not None and not duration > 0:
+        raise BenchError(f"--duration: must be > 0, got {duration}")
+    if wall_limit_s is not None and not wall_limit_s > 0:
+        raise BenchError(f"--episode-timeout: must be > 0, got {wall_limit_s}")
+    texts, paths = {}, {}
+    for kind in kinds:
+        if kind not in KINDS:   # a generated family
+            texts[kind] = paths[kind] = None
+            continue
+        if directory is None:
+            raise BenchError(f"--kinds {kind}: needs the scenarios directory")
+        path = paths[kind] = directory / KINDS[kind]
+        try:
+            texts[kind] = path.read_text()
+        except OSError as e:
+            raise BenchError(f"{path}: {e.strerror or e}") from None
+        parse_scenario(texts[kind], str(path))  # ScenarioError names file and field
+    # Seed-major order: every stretch of the run mixes kinds and planners alike, so the
+    # time-left estimate holds from the start (results are sorted afterwards).
+    return [(k, p, s, None if paths[k] is None else str(paths[k]), texts[k], duration, wall_limit_s)
+            for s in seeds for k in kinds for p in planners]
+
+
+def episode_scenario(kind: str, seed: int, planner: str | None = None, *, path: str | None = None,
+                     text: str | None = None, duration: float | None = None):
+    """The scenario of the bench's episode (kind, planner, seed), so that any row can be run
+    again on its own (``pgoa run --kind KIND --seed N``).
+
+    A paper kind reads its file (`text` if given, else `path`, else from
+    :func:`scenarios_dir`) with `seed` for its random obstacles and sonar noise, and the
+    vortex is then perturbed by :func:`vortex_variant`; a generated family is built by
+    :func:`pgoa_drake.scenario_families.generate`. `planner` and `duration` override the
+    scenario's when given.
+    """
+    from pgoa_drake.scenario import parse_scenario, with_overrides
+    from pgoa_drake.scenario_variants import vortex_variant
+
+    if kind not in KINDS:
+        from pgoa_drake.scenario_families import generate
+
+        return with_overrides(generate(kind, seed), planner=planner, duration=duration)
+    if text is None:
+        path = str(path or scenarios_dir() / KINDS[kind])
+        try:
+            text = Path(path).read_text()
+        except OSError as e:
+            raise BenchError(f"{path}: {e.strerror or e}") from None
+    scenario = with_overrides(parse_scenario(text, path), seed=seed, planner=planner, duration=duration)
+    return vortex_variant(scenario, seed) if kind == "vortex" else scenario
