@@ -84,7 +84,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--duration", type=float, help="simulated time limit [s] of every episode")
     b.add_argument("--episode-timeout", type=float, default=bench.EPISODE_WALL_LIMIT_S,
                    metavar="SECONDS", help="wall-time limit of one episode; over it, the episode is "
-                   "an error row (default %(default)g; local pool only)")
+                   "an error row (default %(default)g; its worker is stopped 10 s later)")
     b.add_argument("--episodes-per-worker", type=int, default=bench.EPISODES_PER_WORKER, metavar="N",
                    help="replace a local worker after N episodes, to keep its memory flat "
                    "(default %(default)d)")
@@ -230,9 +230,9 @@ def _cmd_bench(args) -> int:
         print(f"\n{how}: the finished episodes are in {os.path.join(args.out, bench.JOURNAL)}; "
               "run the same command with --resume to go on", file=sys.stderr)
         return 128 + int(signal.SIGTERM if isinstance(e, _Terminated) else signal.SIGINT)
-    errors = sum(r["outcome"] == "error" for r in rows)
+    errors = sum(r["outcome"] in bench.FAILED_OUTCOMES for r in rows)
     print(f"{len(rows)} episodes in {time.perf_counter() - start:.1f} s"
-          + (f" ({errors} raised: see the error column)" if errors else ""))
+          + (f" ({errors} failed: see the error column)" if errors else ""))
     mem = bench.memory_growth(rows)
     if mem["workers"]:
         print(f"  {mem['workers']} worker processes, up to {mem['max_episodes']} episodes each; resident "

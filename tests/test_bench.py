@@ -136,7 +136,7 @@ def test_resume_refuses_files_of_another_version(tmp_path, capsys):
 def test_a_bench_journals_rows_as_they_arrive(tmp_path, monkeypatch):
     seen = []
 
-    def spy(jobs, workers, on_result, episodes_per_worker):
+    def spy(jobs, workers, on_result, episodes_per_worker, runner):
         for job in jobs:
             on_result(bench.run_job(job))
             seen.append(bench.read_table(tmp_path / bench.JOURNAL))

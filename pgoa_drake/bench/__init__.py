@@ -3,14 +3,15 @@
 ``pgoa bench --kinds simple,dense,vortex --planners pgoa,apf,pso,dwa --seeds 1-100`` writes
 
 - ``episodes.csv``: one row per episode, every metric of docs/design.md sec 4 plus ``kind``,
-  ``planner``, ``seed`` and ``error`` (the message of an episode that raised; its outcome
-  is ``error`` and the bench goes on), and the worker's process id and resident memory
+  ``planner``, ``seed`` and ``error`` (the message of an episode that raised or ran over its
+  wall-time limit, outcome ``error``, or whose worker process died twice, outcome
+  ``worker_died``; the bench goes on), and the worker's process id and resident memory
   after the episode. Rows are sorted by (kind, planner, seed), so the file is the same
   whatever the number of workers, apart from the columns of :data:`RUN_COLUMNS` (timing
   and worker); :func:`compare_episodes` checks that.
 - ``summary.csv`` and ``summary.md``: per kind and planner (:func:`summarise`).
 
-Episodes run in a local ``multiprocessing`` spawn pool whose workers are recycled every
+Episodes run in a local pool of spawned processes (pebble) whose workers are recycled every
 :data:`EPISODES_PER_WORKER` episodes by default (pydrake Python systems are never freed, docs/design.md sec 6),
 or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Workers receive
 plain tuples (kind, planner, seed, scenario path, scenario YAML text, duration), never
@@ -58,12 +59,17 @@ from pgoa_drake.bench.jobs import (
 )
 from pgoa_drake.bench.pool import (
     EPISODES_PER_WORKER,
+    WALL_LIMIT_GRACE_S,
+    WORKER_DIED,
     Progress,
     _run_dask,
     _run_local,
     dask_client,
+    failed_row,
+    hard_limit_s,
 )
 from pgoa_drake.bench.stats import (
+    FAILED_OUTCOMES,
     MEAN_METRICS,
     OUTCOMES,
     mean_ci,
@@ -94,6 +100,7 @@ __all__ = [
     "COLUMNS",
     "EPISODES_PER_WORKER",
     "EPISODE_WALL_LIMIT_S",
+    "FAILED_OUTCOMES",
     "JOURNAL",
     "KEY_COLUMNS",
     "KINDS",
@@ -102,7 +109,9 @@ __all__ = [
     "OUTCOMES",
     "RUN_COLUMNS",
     "TIMING_COLUMNS",
+    "WALL_LIMIT_GRACE_S",
     "WORKER_COLUMNS",
+    "WORKER_DIED",
     "BenchError",
     "EpisodeWallTimeout",
     "Progress",
@@ -116,6 +125,8 @@ __all__ = [
     "earlier_rows",
     "episode_key",
     "episode_scenario",
+    "failed_row",
+    "hard_limit_s",
     "make_jobs",
     "mean_ci",
     "memory_growth",
@@ -138,11 +149,13 @@ __all__ = [
 
 def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | None = None,
              progress=None, on_row: Callable[[dict], None] | None = None,
-             episodes_per_worker: int = EPISODES_PER_WORKER) -> list[dict]:
+             episodes_per_worker: int = EPISODES_PER_WORKER,
+             runner: Callable[[tuple], dict] = run_job) -> list[dict]:
     """Run every job (local pool, or Dask when `scheduler` is given); rows sorted by
     (kind, planner, seed). `progress` is a stream for the progress line, or None;
     `on_row` is called with each row as it arrives; a local worker is replaced after
-    `episodes_per_worker` episodes."""
+    `episodes_per_worker` episodes. `runner` runs one job in a worker (a module-level
+    function, sent by reference: the tests' fault injection)."""
     rows: list[dict] = []
     if not jobs:
         return rows
@@ -160,11 +173,11 @@ def run_jobs(jobs: list[tuple], *, workers: int | None = None, scheduler: str | 
 
     if client is not None:
         try:
-            _run_dask(jobs, client, on_result)
+            _run_dask(jobs, client, on_result, runner=runner)
         finally:
             client.close()
     else:
-        _run_local(jobs, workers or os.cpu_count() or 1, on_result, episodes_per_worker)
+        _run_local(jobs, workers or os.cpu_count() or 1, on_result, episodes_per_worker, runner=runner)
     rows.sort(key=episode_key)
     return rows
 
@@ -173,7 +186,8 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               scheduler: str | None = None, duration: float | None = None,
               scenarios: str | Path | None = None, progress: bool = True,
               wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False,
-              episodes_per_worker: int = EPISODES_PER_WORKER) -> list[dict]:
+              episodes_per_worker: int = EPISODES_PER_WORKER,
+              runner: Callable[[tuple], dict] = run_job) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
@@ -201,7 +215,8 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
         for row in reused:
             record(row)
         rows = reused + run_jobs(todo, workers=workers, scheduler=scheduler, progress=progress,
-                                 on_row=record, episodes_per_worker=episodes_per_worker)
+                                 on_row=record, episodes_per_worker=episodes_per_worker,
+                                 runner=runner)
     rows.sort(key=episode_key)
     write_outputs(out, rows)
     (out / JOURNAL).unlink()

@@ -1,12 +1,22 @@
-"""Where the episodes run: a local process pool or a Dask cluster, and the progress line."""
+"""Where the episodes run: a local process pool or a Dask cluster, and the progress line.
+
+Both enforce each episode's wall-time limit from outside the worker, so that an episode
+stuck in native code, or whose worker died, still ends: the local pool is pebble's
+ProcessPool, which kills and replaces a worker whose task is over its timeout and reports a
+worker that died (SIGKILL, out of memory, a segfault) as ProcessExpired; on Dask the result
+is awaited with a timeout and the future cancelled. An episode whose worker died is run
+once more, then recorded as outcome ``worker_died``; one over its limit is an ``error`` row.
+"""
 
 from __future__ import annotations
 
+import signal
 import time
 from collections.abc import Callable
 
 from pgoa_drake.bench.episode import run_job
 from pgoa_drake.bench.jobs import BenchError
+from pgoa_drake.bench.tables import COLUMNS
 
 EPISODES_PER_WORKER = 10
 """Default episodes a local worker runs before it is replaced: pydrake never frees a Python
@@ -46,16 +56,97 @@ class Progress:
             self.stream.flush()
 
 
-def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
-               episodes_per_worker: int = EPISODES_PER_WORKER) -> None:
-    import multiprocessing as mp
+WALL_LIMIT_GRACE_S = 10.0
+"""Time past an episode's wall-time limit before its worker is stopped from outside: within
+the limit the worker's own alarm ends an episode stuck in Python and the worker goes on."""
+WORKER_DIED = "worker_died"
+"""The outcome of an episode whose worker process died on its run and on its retry."""
+_STALL_MARGIN_S = 300.0
 
-    # Spawned workers, recycled every few episodes: pydrake Python systems are never freed.
-    # (multiprocessing.Pool: concurrent.futures' max_tasks_per_child hangs on Python 3.11.)
-    with mp.get_context("spawn").Pool(min(workers, len(jobs)) or 1,
-                                      maxtasksperchild=episodes_per_worker) as pool:
-        for row in pool.imap_unordered(run_job, jobs, chunksize=1):
-            on_result(row)
+
+def hard_limit_s(job: tuple) -> float | None:
+    """The wall time after which the pool gives up on `job` and stops its worker [s]."""
+    limit = job[6]
+    return None if limit is None else limit + WALL_LIMIT_GRACE_S
+
+
+def failed_row(job: tuple, outcome: str, error: str) -> dict:
+    """The row of an episode that gave no result of its own (worker columns empty)."""
+    row = {c: None for c in COLUMNS}
+    row.update(kind=job[0], planner=job[1], seed=job[2], outcome=outcome, error=error)
+    return row
+
+
+def _timeout_row(job: tuple, how: str) -> dict:
+    return failed_row(job, "error", f"EpisodeWallTimeout: episode over its wall-time limit of "
+                                    f"{job[6]:g} s ({how})")
+
+
+def _died_row(job: tuple, how: str) -> dict:
+    return failed_row(job, WORKER_DIED, f"WorkerDied: {how}, on the first run and on the retry")
+
+
+def _exit_how(exitcode) -> str:
+    if isinstance(exitcode, int) and exitcode < 0:
+        try:
+            return f"the worker process was killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            pass
+    return f"the worker process ended with exit status {exitcode}"
+
+
+def _import_episode_code() -> None:
+    """Pool initializer: pydrake is imported when a worker starts, not inside an episode's
+    wall time."""
+    import pgoa_drake.simulation  # noqa: F401
+
+
+def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
+               episodes_per_worker: int = EPISODES_PER_WORKER, runner=run_job) -> None:
+    """Run `jobs` in pebble's ProcessPool of spawned workers, each replaced after
+    `episodes_per_worker` episodes (pydrake Python systems are never freed)."""
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    from pebble import ProcessExpired, ProcessPool
+
+    pool = ProcessPool(max_workers=min(workers, len(jobs)) or 1, max_tasks=episodes_per_worker,
+                       initializer=_import_episode_code, context=mp.get_context("spawn"))
+    pending: dict = {}  # future -> (job, attempt)
+
+    def submit(job, attempt):
+        pending[pool.schedule(runner, args=(job,), timeout=hard_limit_s(job))] = (job, attempt)
+
+    limits = [hard_limit_s(j) for j in jobs]
+    # Backstop only: pebble ends every running task within its hard limit, so some episode
+    # finishes within this; if none does, the pool itself is stuck.
+    stall_s = None if None in limits else max(limits) + _STALL_MARGIN_S
+    try:
+        for job in jobs:
+            submit(job, 1)
+        while pending:
+            done, _ = wait(pending, timeout=stall_s, return_when=FIRST_COMPLETED)
+            if not done:
+                for job, _attempt in pending.values():
+                    on_result(failed_row(job, "error", f"PoolStalled: no episode ended in {stall_s:g} s"))
+                return
+            for future in done:
+                job, attempt = pending.pop(future)
+                try:
+                    row = future.result()
+                except TimeoutError:
+                    row = _timeout_row(job, "its worker was stopped")
+                except ProcessExpired as e:
+                    if attempt == 1:
+                        submit(job, 2)
+                        continue
+                    row = _died_row(job, _exit_how(e.exitcode))
+                except Exception as e:  # noqa: BLE001  (e.g. the job did not pickle): a row too
+                    row = failed_row(job, "error", f"{type(e).__name__}: {e}".splitlines()[0])
+                on_result(row)
+    finally:
+        pool.stop()   # kills the workers of an interrupted bench; at the end there are none busy
+        pool.join()
 
 
 def dask_client(scheduler: str):
@@ -72,9 +163,45 @@ def dask_client(scheduler: str):
         raise BenchError(msg.splitlines()[0]) from None
 
 
-def _run_dask(jobs, client, on_result: Callable[[dict], None]) -> None:
+def _run_dask(jobs, client, on_result: Callable[[dict], None], runner=run_job) -> None:
+    """Run `jobs` on the cluster, no more at a time than it has threads, so that an episode
+    starts when it is submitted and its wall-time limit can be counted from then. An episode
+    over its hard limit is cancelled (Dask cannot stop its thread: recycle workers with
+    ``--lifetime``); one whose worker died is retried by the scheduler (its allowed-failures),
+    then recorded as ``worker_died``."""
     import distributed
 
-    futures = client.map(run_job, jobs, pure=False)
-    for future in distributed.as_completed(futures):
-        on_result(future.result())
+    slots = max(1, sum(client.nthreads().values()))
+    queue = list(reversed(jobs))
+    running: dict = {}  # future -> (job, submitted at)
+    try:
+        while queue or running:
+            while queue and len(running) < slots:
+                job = queue.pop()
+                running[client.submit(runner, job, pure=False)] = (job, time.monotonic())
+            now = time.monotonic()
+            deadlines = [t0 + hard_limit_s(j) for j, t0 in running.values() if hard_limit_s(j) is not None]
+            timeout = max(0.0, min(deadlines) - now) + 0.1 if deadlines else None
+            try:
+                done = distributed.wait(list(running), timeout=timeout, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = set()
+            for future in done:
+                job, _ = running.pop(future)
+                try:
+                    row = future.result()
+                except distributed.KilledWorker as e:
+                    row = failed_row(job, WORKER_DIED, f"WorkerDied: {e}".splitlines()[0])
+                except Exception as e:  # noqa: BLE001  (the job raised outside run_job): a row too
+                    row = failed_row(job, "error", f"{type(e).__name__}: {e}".splitlines()[0])
+                on_result(row)
+            now = time.monotonic()
+            for future, (job, t0) in list(running.items()):
+                limit = hard_limit_s(job)
+                if limit is not None and now - t0 > limit:
+                    future.cancel()
+                    del running[future]
+                    on_result(_timeout_row(job, "its task was cancelled"))
+    finally:
+        for future in running:
+            future.cancel()

@@ -8,6 +8,9 @@ from collections.abc import Iterable
 
 OUTCOMES = ("reached", "collision", "timeout", "stuck")
 """Outcomes with their own rate column; any other (e.g. out_of_bounds) counts as 'other'."""
+FAILED_OUTCOMES = ("error", "worker_died")
+"""Episodes that gave no result: they raised, ran over their wall-time limit, or their
+worker died; counted in ``error_rate`` and left out of every mean."""
 
 MEAN_METRICS = {
     # metric: which episodes it is averaged over
@@ -20,7 +23,7 @@ MEAN_METRICS = {
 }
 """Path length and its ratio to the oracle are averaged over the episodes that reached
 the target (a path cut short by a collision or timeout is not comparable); clearance,
-time in danger and AOL over every episode that ran (outcome not 'error')."""
+time in danger and AOL over every episode that ran (outcome not in FAILED_OUTCOMES)."""
 
 
 # Two-sided 95% Student t critical values t_{0.975, df}, df = 1..30.
@@ -77,7 +80,7 @@ def summarise(rows: list[dict]) -> list[dict]:
 
     - ``n``; ``success_rate`` (outcome reached), ``collision_rate``, ``timeout_rate``,
       ``stuck_rate``, ``other_rate`` (any other outcome, e.g. out_of_bounds) and
-      ``error_rate`` (the episode raised), as fractions of n.
+      ``error_rate`` (outcome in :data:`FAILED_OUTCOMES`), as fractions of n.
     - For each metric of :data:`MEAN_METRICS`: ``<m>_mean``, ``<m>_ci95`` (half-width of
       the 95% Student t-interval, :func:`mean_ci`) and ``<m>_n`` (episodes averaged).
     - ``planner_ms_p50``: median over episodes of each episode's p50; ``planner_ms_p99``:
@@ -91,13 +94,13 @@ def summarise(rows: list[dict]) -> list[dict]:
     for (kind, planner), rs in sorted(groups.items()):
         n = len(rs)
         s = {"kind": kind, "planner": planner, "n": n}
-        known = set(OUTCOMES) | {"error"}
+        known = set(OUTCOMES) | set(FAILED_OUTCOMES)
         s["success_rate"] = sum(r["outcome"] == "reached" for r in rs) / n
         for o in OUTCOMES[1:]:
             s[f"{o}_rate"] = sum(r["outcome"] == o for r in rs) / n
         s["other_rate"] = sum(r["outcome"] not in known for r in rs) / n
-        s["error_rate"] = sum(r["outcome"] == "error" for r in rs) / n
-        ran = [r for r in rs if r["outcome"] != "error"]
+        s["error_rate"] = sum(r["outcome"] in FAILED_OUTCOMES for r in rs) / n
+        ran = [r for r in rs if r["outcome"] not in FAILED_OUTCOMES]
         reached = [r for r in rs if r["outcome"] == "reached"]
         for m, over in MEAN_METRICS.items():
             mean, ci, k = mean_ci(r.get(m) for r in (reached if over == "reached" else ran))
