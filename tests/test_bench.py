@@ -1,22 +1,27 @@
 """`pgoa bench`: files and columns, reproducibility across worker counts and Dask, error rows,
+workers that die or hang (tests/bench_faults.py), SIGTERM,
 summary statistics on a hand-made table, and the seeded vortex variants."""
 
 import contextlib
 import csv
+import functools
 import math
+import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import bench_faults
 import pytest
 
 from pgoa_drake import bench
 from pgoa_drake.cli import main
 from pgoa_drake.scenario import VortexObstacle, load_scenario, validate_scenario
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+TESTS = Path(__file__).resolve().parent
+SCENARIOS = TESTS.parent / "scenarios"
 TINY = ["--kinds", "simple", "--planners", "direct,apf", "--seeds", "1-2", "--duration", "60",
         "--scenarios", str(SCENARIOS)]
 
@@ -167,33 +172,67 @@ def _alive(pid: int) -> bool:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
 def test_sigterm_stops_the_workers_and_keeps_the_journal(tmp_path):
-    # Synchronised on events, not on sleeps: the signal goes once the journal holds a first
-    # row (so a worker has run an episode), with hundreds of episodes still to go, and one
-    # worker that is never recycled, so that it is the one alive when the signal is sent.
-    cmd = [sys.executable, "-m", "pgoa_drake.cli", "bench", "--kinds", "simple", "--planners", "direct",
-           "--seeds", "1-500", "--duration", "60", "--workers", "1", "--episodes-per-worker", "1000",
-           "--scenarios", str(SCENARIOS), "--out", str(tmp_path)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    journal = tmp_path / bench.JOURNAL
+    # Synchronised on events, not on sleeps or on racing the bench: every episode after the
+    # first waits for a release file that is never made (bench_faults.held_bench), so the bench
+    # cannot end by itself; the signal goes once the journal holds the first episode's row.
+    out = tmp_path / "out"
+    args = ["--kinds", "simple", "--planners", "direct", "--seeds", "1-3", "--duration", "60",
+            "--workers", "1", "--scenarios", str(SCENARIOS), "--out", str(out)]
+    code = "import sys, bench_faults; sys.exit(bench_faults.held_bench(sys.argv[1], sys.argv[2:]))"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(TESTS), os.environ.get("PYTHONPATH")])))
+    proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "never"), *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    journal = out / bench.JOURNAL
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 300                 # a hang guard only
         while proc.poll() is None and time.monotonic() < deadline and not (
                 journal.exists() and len(journal.read_text().splitlines()) >= 2):
             time.sleep(0.05)
-        assert proc.poll() is None, "the bench ended before it was signalled"
+        assert proc.poll() is None, proc.communicate()[1]
         workers = _children(proc.pid)
         assert workers, "no worker process was started"
         proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=120)
     finally:
         proc.kill()
     assert proc.returncode == 143, err
     assert "terminated: the finished episodes are in" in err and "Traceback" not in err
-    assert len(bench.read_table(journal)) >= 1           # what --resume reads
-    deadline = time.monotonic() + 30
+    assert [r["seed"] for r in bench.read_table(journal)] == [1]     # what --resume reads
+    deadline = time.monotonic() + 60
     while any(map(_alive, workers)) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not any(map(_alive, workers)), "a worker outlived the bench"
+
+
+def test_a_killed_worker_is_retried_once_then_a_worker_died_row(pool_runs, tmp_path):
+    marker = tmp_path / "tries"
+    runner = functools.partial(bench_faults.kill_on, str(marker), "apf", 2)
+    rows = bench.run_bench(["simple"], ["direct", "apf"], [1, 2], tmp_path / "out", duration=60.0,
+                           scenarios=SCENARIOS, progress=False, workers=2, runner=runner)
+    died, = (r for r in rows if r["outcome"] == "worker_died")
+    assert (died["planner"], died["seed"]) == ("apf", 2)
+    assert died["error"] == "WorkerDied: the worker process was killed by SIGKILL, on the first run and on the retry"
+    tries = marker.read_text().split()
+    assert len(tries) == 2 and tries[0] != tries[1]        # run once more, in a new process
+    written = bench.read_table(tmp_path / "out" / "episodes.csv")
+    assert len(written) == 4 and not (tmp_path / "out" / bench.JOURNAL).exists()
+    normal = [r for r in written if r["outcome"] != "worker_died"]
+    assert len(normal) == 3 and all(r["error"] is None for r in normal)
+    assert bench.compare_episodes(normal, bench.read_table(pool_runs[2] / "episodes.csv")) == []
+    apf, direct = bench.summarise(written)
+    assert (apf["error_rate"], apf["other_rate"], direct["error_rate"]) == (0.5, 0.0, 0.0)
+
+
+def test_the_wall_limit_stops_an_episode_its_alarm_cannot(tmp_path):
+    first, second = bench.make_jobs(["simple"], ["direct"], [1, 2], SCENARIOS, duration=5.0)
+    stuck = second[:6] + (0.5,)                              # a 0.5 s limit
+    runner = functools.partial(bench_faults.hang_on, 2)
+    rows = bench.run_jobs([first, stuck], workers=2, progress=None, runner=runner)
+    assert [r["seed"] for r in rows] == [1, 2]
+    assert rows[0]["outcome"] != "error" and rows[0]["error"] is None
+    assert rows[1]["outcome"] == "error"
+    assert rows[1]["error"] == "EpisodeWallTimeout: episode over its wall-time limit of 0.5 s (its worker was stopped)"
+    assert rows[1]["worker_pid"] is None
 
 
 def test_episode_that_raises_becomes_an_error_row():
@@ -216,6 +255,42 @@ def test_episode_over_its_wall_limit_becomes_an_error_row():
     assert row["error"] == "EpisodeWallTimeout: episode over its wall-time limit of 0.3 s"
     assert row["worker_pid"] is not None
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)   # the timer is cleared
+
+
+def test_the_wall_limit_holds_on_dask(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    first, second = bench.make_jobs(["simple"], ["direct"], [1, 2], SCENARIOS, duration=5.0)
+    stuck = second[:6] + (0.5,)
+    release = tmp_path / "release"
+    runner = functools.partial(bench_faults.wait_on, str(release), 2)
+    try:
+        with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True,
+                                      dashboard_address=None) as cluster:
+            rows = bench.run_jobs([first, stuck], scheduler=cluster.scheduler_address, runner=runner)
+            release.touch()                                   # frees the worker's thread
+    finally:
+        release.touch()
+    assert [r["seed"] for r in rows] == [1, 2]
+    assert rows[0]["outcome"] != "error" and rows[0]["error"] is None
+    assert rows[1]["outcome"] == "error"
+    assert rows[1]["error"] == "EpisodeWallTimeout: episode over its wall-time limit of 0.5 s (its task was cancelled)"
+
+
+def test_a_killed_dask_worker_gives_a_worker_died_row(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    import dask
+
+    jobs = bench.make_jobs(["simple"], ["direct"], [1, 2], SCENARIOS, duration=5.0)
+    marker = tmp_path / "tries"
+    runner = functools.partial(bench_faults.kill_on, str(marker), "direct", 2)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                     dashboard_address=None) as cluster:
+        rows = bench.run_jobs(jobs, scheduler=cluster.scheduler_address, runner=runner)
+    assert [(r["seed"], r["outcome"]) for r in rows][1] == (2, "worker_died")
+    assert rows[1]["error"].startswith("WorkerDied: ") and "\n" not in rows[1]["error"]
+    assert len(marker.read_text().split()) == 2               # the scheduler retried it once
+    assert rows[0]["outcome"] != "error" and rows[0]["error"] is None
 
 
 def test_progress_line_format():
