@@ -329,6 +329,8 @@ def test_scheduler_without_dask_is_one_line_error(monkeypatch, capsys, tmp_path)
     (["--episodes-per-worker", "0"], "--episodes-per-worker: must be >= 1"),
     (["--duration", "-1"], "--duration"),
     (["--episode-timeout", "0"], "--episode-timeout"),
+    (["--episode-timeout", "inf"], "--episode-timeout: must be > 0 and <= 604800 s, got inf"),
+    (["--episode-timeout", "nan"], "--episode-timeout"),
     (["--scheduler", "localhost"], "--scheduler"),
     (["--scenarios", "/no/such/dir"], "scenarios directory not found"),
 ])

@@ -23,6 +23,9 @@ def all_kinds() -> list[str]:
 EPISODE_WALL_LIMIT_S = 900.0
 """Default wall-time limit of one episode: it becomes an ``error`` row, the bench goes on.
 Episodes take 1-30 s; the limit only catches a hang."""
+EPISODE_WALL_LIMIT_MAX_S = 7 * 86400.0
+"""The largest wall-time limit taken: a week (the alarm and the pool's timers overflow at
+about 1e11 s, and no episode runs for days)."""
 
 
 class BenchError(ValueError):
@@ -85,8 +88,9 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
 
     if duration is not None and not duration > 0:
         raise BenchError(f"--duration: must be > 0, got {duration}")
-    if wall_limit_s is not None and not wall_limit_s > 0:
-        raise BenchError(f"--episode-timeout: must be > 0, got {wall_limit_s}")
+    if wall_limit_s is not None and not 0 < wall_limit_s <= EPISODE_WALL_LIMIT_MAX_S:
+        raise BenchError(f"--episode-timeout: must be > 0 and <= {EPISODE_WALL_LIMIT_MAX_S:g} s, "
+                         f"got {wall_limit_s:g}")
     texts, paths = {}, {}
     for kind in kinds:
         if kind not in KINDS:   # a generated family
