@@ -6,6 +6,7 @@ happens in the worker itself. Run as ``python -c 'import bench_faults; ...held_b
 for a ``pgoa bench`` whose episodes after the first wait for a release file.
 """
 
+import atexit
 import ctypes
 import functools
 import os
@@ -23,6 +24,13 @@ def kill_on(marker: str, planner: str, seed: int, job: tuple) -> dict:
         with open(marker, "a") as f:
             f.write(f"{os.getpid()}\n")
         os.kill(os.getpid(), signal.SIGKILL)
+    return bench.run_job(job)
+
+
+def crash_on_exit(job: tuple) -> dict:
+    """run_job, after which the worker process ends with exit status 3 when it exits, as
+    a native destructor crashing at interpreter shutdown would."""
+    atexit.register(os._exit, 3)
     return bench.run_job(job)
 
 

@@ -223,6 +223,17 @@ def test_a_killed_worker_is_retried_once_then_a_worker_died_row(pool_runs, tmp_p
     assert (apf["error_rate"], apf["other_rate"], direct["error_rate"]) == (0.5, 0.0, 0.0)
 
 
+def test_workers_that_crash_on_their_way_out_lose_no_episode():
+    # Each worker runs one episode, then ends with status 3 while no episode is running:
+    # that breaks a pebble pool, which is replaced, and the episode it held is run.
+    jobs = bench.make_jobs(["simple"], ["direct"], [1, 2, 3], SCENARIOS, duration=5.0)
+    rows = bench.run_jobs(jobs, workers=1, progress=None, episodes_per_worker=1,
+                          runner=bench_faults.crash_on_exit)
+    assert [r["seed"] for r in rows] == [1, 2, 3]
+    assert all(r["outcome"] != "error" and r["error"] is None for r in rows), rows
+    assert len({r["worker_pid"] for r in rows}) == 3
+
+
 def test_the_wall_limit_stops_an_episode_its_alarm_cannot(tmp_path):
     first, second = bench.make_jobs(["simple"], ["direct"], [1, 2], SCENARIOS, duration=5.0)
     stuck = second[:6] + (0.5,)                              # a 0.5 s limit

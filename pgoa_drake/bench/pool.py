@@ -10,6 +10,7 @@ once more, then recorded as outcome ``worker_died``; one over its limit is an ``
 
 from __future__ import annotations
 
+import collections
 import signal
 import time
 from collections.abc import Callable
@@ -62,6 +63,7 @@ the limit the worker's own alarm ends an episode stuck in Python and the worker 
 WORKER_DIED = "worker_died"
 """The outcome of an episode whose worker process died on its run and on its retry."""
 _STALL_MARGIN_S = 300.0
+_MAX_FRUITLESS_POOLS = 2
 
 
 def hard_limit_s(job: tuple) -> float | None:
@@ -104,27 +106,55 @@ def _import_episode_code() -> None:
 def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
                episodes_per_worker: int = EPISODES_PER_WORKER, runner=run_job) -> None:
     """Run `jobs` in pebble's ProcessPool of spawned workers, each replaced after
-    `episodes_per_worker` episodes (pydrake Python systems are never freed)."""
+    `episodes_per_worker` episodes (pydrake Python systems are never freed).
+
+    A worker that dies while no episode runs (e.g. crashing on its way out after its last
+    one) breaks a pebble pool: the pool is then replaced and the episodes it held, none of
+    which had started, are scheduled again; after _MAX_FRUITLESS_POOLS broken pools in a
+    row with no episode finished, the rest are ``worker_died`` rows."""
     import multiprocessing as mp
     from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
 
     from pebble import ProcessExpired, ProcessPool
 
-    pool = ProcessPool(max_workers=min(workers, len(jobs)) or 1, max_tasks=episodes_per_worker,
-                       initializer=_import_episode_code, context=mp.get_context("spawn"))
-    pending: dict = {}  # future -> (job, attempt)
-
-    def submit(job, attempt):
-        pending[pool.schedule(runner, args=(job,), timeout=hard_limit_s(job))] = (job, attempt)
+    def new_pool():
+        return ProcessPool(max_workers=min(workers, len(jobs)) or 1, max_tasks=episodes_per_worker,
+                           initializer=_import_episode_code, context=mp.get_context("spawn"))
 
     limits = [hard_limit_s(j) for j in jobs]
     # Backstop only: pebble ends every running task within its hard limit, so some episode
     # finishes within this; if none does, the pool itself is stuck.
     stall_s = None if None in limits else max(limits) + _STALL_MARGIN_S
+    to_submit = collections.deque((job, 1) for job in jobs)
+    pending: dict = {}  # future -> (job, attempt)
+    pool, fruitless = None, 0
     try:
-        for job in jobs:
-            submit(job, 1)
-        while pending:
+        while to_submit or pending:
+            if pool is None or not pool.active:
+                if pool is not None:  # broken: what it held had not started
+                    fruitless += 1
+                    pool.stop()
+                    pool.join()
+                    for future, (job, attempt) in pending.items():
+                        if future.done() and future.exception() is None:
+                            on_result(future.result())
+                            fruitless = 0
+                        else:
+                            to_submit.append((job, attempt))
+                    pending.clear()
+                    if fruitless > _MAX_FRUITLESS_POOLS:
+                        for job, _attempt in to_submit:
+                            on_result(_died_row(job, "the pool's workers kept dying before it ran"))
+                        return
+                pool = new_pool()
+            try:
+                while to_submit:   # in order: the jobs are seed-major, for the time-left estimate
+                    job, attempt = to_submit[0]
+                    pending[pool.schedule(runner, args=(job,), timeout=hard_limit_s(job))] = (job, attempt)
+                    to_submit.popleft()
+            except RuntimeError:  # the pool broke meanwhile: replaced at the top
+                continue
             done, _ = wait(pending, timeout=stall_s, return_when=FIRST_COMPLETED)
             if not done:
                 for job, _attempt in pending.values():
@@ -138,15 +168,21 @@ def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
                     row = _timeout_row(job, "its worker was stopped")
                 except ProcessExpired as e:
                     if attempt == 1:
-                        submit(job, 2)
+                        to_submit.append((job, 2))
                         continue
                     row = _died_row(job, _exit_how(e.exitcode))
+                except BrokenProcessPool:
+                    to_submit.append((job, attempt))
+                    continue
                 except Exception as e:  # noqa: BLE001  (e.g. the job did not pickle): a row too
                     row = failed_row(job, "error", f"{type(e).__name__}: {e}".splitlines()[0])
+                else:
+                    fruitless = 0
                 on_result(row)
     finally:
-        pool.stop()   # kills the workers of an interrupted bench; at the end there are none busy
-        pool.join()
+        if pool is not None:
+            pool.stop()   # kills the workers of an interrupted bench; at the end there are none busy
+            pool.join()
 
 
 def dask_client(scheduler: str):
