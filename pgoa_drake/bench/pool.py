@@ -85,7 +85,7 @@ def _timeout_row(job: tuple, how: str) -> dict:
 
 
 def _died_row(job: tuple, how: str) -> dict:
-    return failed_row(job, WORKER_DIED, f"WorkerDied: {how}, on the first run and on the retry")
+    return failed_row(job, WORKER_DIED, f"WorkerDied: {how}")
 
 
 def _exit_how(exitcode) -> str:
@@ -145,7 +145,7 @@ def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
                     pending.clear()
                     if fruitless > _MAX_FRUITLESS_POOLS:
                         for job, _attempt in to_submit:
-                            on_result(_died_row(job, "the pool's workers kept dying before it ran"))
+                            on_result(_died_row(job, "the pool's workers kept dying before it could run"))
                         return
                 pool = new_pool()
             try:
@@ -170,7 +170,7 @@ def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
                     if attempt == 1:
                         to_submit.append((job, 2))
                         continue
-                    row = _died_row(job, _exit_how(e.exitcode))
+                    row = _died_row(job, f"{_exit_how(e.exitcode)}, on the first run and on the retry")
                 except BrokenProcessPool:
                     to_submit.append((job, attempt))
                     continue
