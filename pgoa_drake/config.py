@@ -8,6 +8,9 @@ can use them. Scenario-level structure (obstacles, mission, planner choice) live
 
 import dataclasses as dc
 import math
+from typing import ClassVar
+
+from pgoa_drake import limits as lim
 
 
 @dc.dataclass
@@ -35,6 +38,15 @@ class AuvConfig:
     safety_distance: float = 25.0
     """D_s [m] (Sec 4.3.2b: 5-6 l_o)."""
 
+    BOUNDS: ClassVar[dict] = {
+        "length": lim.positive(100.0, "m"), "cruise_speed": lim.SPEED, "avoidance_speed": lim.SPEED,
+        "min_turn_radius": lim.positive(10_000.0, "m"), "max_turn_rate_deg": lim.positive(3600.0, "deg/s"),
+        "max_acceleration": lim.positive(100.0, "m/s^2"), "max_speed": lim.SPEED,
+        "dt": lim.Range(lim.MIN_DT, lim.MAX_DT, "s"),
+        "current": lim.Items(lim.Range(-lim.MAX_SPEED, lim.MAX_SPEED, "m/s"), 2, 2, "components [vx, vy]"),
+        "safety_distance": lim.positive(1000.0, "m")}
+    """Field bounds (:mod:`pgoa_drake.limits`); the speeds are also at most max_speed."""
+
     def max_heading_rate(self, speed: float) -> float:
         """The heading-rate bound at `speed`: min(u / R_turn, max_turn_rate) [rad/s]."""
         return min(abs(speed) / self.min_turn_radius, math.radians(self.max_turn_rate_deg))
@@ -61,6 +73,12 @@ class SonarConfig:
 
     SEABAT_6012_RANGE = 150.0
 
+    BOUNDS: ClassVar[dict] = {
+        "n_beams": lim.count(lim.MIN_BEAMS, lim.MAX_BEAMS), "fov_deg": lim.positive(360.0, "deg"),
+        "range": lim.positive(2000.0, "m"), "noise_std_per_m": lim.at_least(0.0, 1.0),
+        "ping_period": lim.PERIOD}
+    """Field bounds (:mod:`pgoa_drake.limits`); perception also needs fov_deg < 180."""
+
     @property
     def fov(self) -> float:
         """Fan width [rad]."""
@@ -75,6 +93,8 @@ class LosConfig:
     """Delta [m] of Eq 44 and 46."""
     heading_gain: float = 1.0
     """Proportional gain from heading error [rad] to heading-rate command [rad/s]."""
+
+    BOUNDS: ClassVar[dict] = {"lookahead": lim.DISTANCE, "heading_gain": lim.positive(100.0, "1/s")}
 
 
 @dc.dataclass
@@ -97,6 +117,12 @@ class PerceptionConfig:
     """Points sampled on each obstacle's Bezier boundary (Sec 3.4: 80)."""
     mu: float = 0.2
     """Slope [1/m] of the tanh relaxation of the zone weight (Eq 29)."""
+
+    BOUNDS: ClassVar[dict] = {
+        "lambda_t": lim.positive(100.0), "l_s": lim.DISTANCE, "l_d": lim.DISTANCE,
+        "safety_distance": lim.positive(1000.0, "m"), "n_boundary": lim.count(2, 1000),
+        "mu": lim.positive(100.0, "1/m")}
+    """Field bounds (:mod:`pgoa_drake.limits`); :meth:`check` orders the distances."""
 
     def check(self, sonar: SonarConfig) -> None:
         """ValueError unless 0 < D_s < l_d < l_s <= l_e and the other fields are sane."""

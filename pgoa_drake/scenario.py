@@ -11,11 +11,12 @@ one with :func:`load_scenario`; turn its generator section into explicit polygon
 import dataclasses as dc
 import math
 from pathlib import Path
-from typing import Optional, Union
+from typing import ClassVar, Optional, Union
 
 import numpy as np
 import shapely
 
+from pgoa_drake import limits as lim
 from pgoa_drake import yaml_check
 from pgoa_drake import world_gen
 from pgoa_drake.config import AuvConfig, LosConfig, PerceptionConfig, SonarConfig
@@ -23,12 +24,13 @@ from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 
 
-class ScenarioError(ValueError):
+class ScenarioError(lim.FieldError):
     """A scenario is invalid. ``str()`` is ``FILE: FIELD: message``."""
 
     def __init__(self, field: str, message: str, source: str = "<scenario>"):
-        self.field, self.message, self.source = field, message, source
-        super().__init__(self._text())
+        super().__init__(field, message)
+        self.source = source
+        self.args = (self._text(),)
 
     def _text(self) -> str:
         return ": ".join(p for p in (self.source, self.field, self.message) if p)
@@ -39,12 +41,18 @@ class ScenarioError(ValueError):
         return self
 
 
+WAYPOINT_MODES = ("reach", "detect")
+RANDOM_KINDS = ("convex",)
+
+
 # -- obstacle specs ---------------------------------------------------------------------
 @dc.dataclass
 class PolygonObstacle:
     """A simple polygon (convex or not), vertices in order, not closed."""
 
     vertices: list[list[float]] = dc.field(default_factory=list)
+
+    BOUNDS: ClassVar[dict] = {"vertices": lim.Items(lim.POINT, 3, lim.MAX_POLYGON_VERTICES, "[x, y] vertices")}
 
 
 @dc.dataclass
@@ -53,6 +61,9 @@ class WallObstacle:
 
     points: list[list[float]] = dc.field(default_factory=list)
     thickness: float = 10.0
+
+    BOUNDS: ClassVar[dict] = {"points": lim.Items(lim.POINT, 2, lim.MAX_POLYGON_VERTICES, "[x, y] points"),
+                              "thickness": lim.DISTANCE}
 
 
 @dc.dataclass
@@ -70,6 +81,12 @@ class VortexObstacle:
     thickness: float = 10.0
     mouth_deg: float = 30.0
     clockwise: bool = False
+
+    BOUNDS: ClassVar[dict] = {
+        "centre": lim.POINT, "inner_radius": lim.DISTANCE, "pitch": lim.DISTANCE,
+        "turns": lim.positive(lim.MAX_VORTEX_TURNS), "thickness": lim.DISTANCE, "mouth_deg": lim.ANGLE,
+        "clockwise": lim.Flag()}
+    """Field bounds (:mod:`pgoa_drake.limits`); thickness must also be less than pitch."""
 
 
 Obstacle = Union[PolygonObstacle, WallObstacle, VortexObstacle]
@@ -94,6 +111,12 @@ class RandomObstacles:
     spread: float = 350.0
     """Lateral spread either side of the line for the non-blocking obstacles [m]."""
 
+    BOUNDS: ClassVar[dict] = {
+        "kind": lim.OneOf(RANDOM_KINDS), "count": lim.count(0, lim.MAX_RANDOM_OBSTACLES),
+        "size_range": lim.Items(lim.DISTANCE, 2, 2, "radii [min, max]"), "seed": lim.Maybe(lim.SEED),
+        "blocking": lim.count(0, lim.MAX_RANDOM_OBSTACLES), "min_gap": lim.MARGIN,
+        "keep_clear": lim.MARGIN, "spread": lim.MARGIN}
+
 
 # -- the rest -------------------------------------------------------------------------
 @dc.dataclass
@@ -106,6 +129,10 @@ class WorldConfig:
     the stretch of them within sonar range as a wall D_s - geofence_inside outside them, so
     that keeping D_s keeps it this far inside [m]. Unset (null): no geofence."""
 
+    BOUNDS: ClassVar[dict] = {"bounds": lim.Items(lim.COORD, 4, 4, "numbers [xmin, ymin, xmax, ymax]"),
+                              "geofence_inside": lim.Maybe(lim.MARGIN)}
+    """Field bounds (:mod:`pgoa_drake.limits`); also min < max, at most MAX_EXTENT apart."""
+
 
 @dc.dataclass
 class StartConfig:
@@ -113,7 +140,10 @@ class StartConfig:
     psi_deg: float = 90.0
     """Heading, counter-clockwise from +x (Eq 3). The paper's "0 deg, y axis north" is 90."""
     speed: Optional[float] = None
-    """Initial speed [m/s]; unset, the AUV's cruise speed."""
+    """Initial speed [m/s]; unset, the AUV's cruise speed; at most auv.max_speed."""
+
+    BOUNDS: ClassVar[dict] = {"position": lim.POINT, "psi_deg": lim.ANGLE,
+                              "speed": lim.Maybe(lim.at_least(0.0, lim.MAX_SPEED, "m/s"))}
 
 
 @dc.dataclass
@@ -125,9 +155,10 @@ class Waypoint:
     """'reach': done within `radius`; 'detect': done once within sonar range, inside the fan
     and not hidden behind an obstacle (Sec 5.2)."""
 
+    BOUNDS: ClassVar[dict] = {"position": lim.POINT, "radius": lim.DISTANCE,
+                              "mode": lim.OneOf(WAYPOINT_MODES)}
 
-WAYPOINT_MODES = ("reach", "detect")
-RANDOM_KINDS = ("convex",)
+
 
 
 @dc.dataclass
@@ -149,6 +180,13 @@ class Scenario:
     guidance: LosConfig = dc.field(default_factory=LosConfig)
     planner: PlannerConfig = dc.field(default_factory=PgoaPlannerConfig)
 
+    BOUNDS: ClassVar[dict] = {
+        "name": lim.Text(), "description": lim.Text(), "seed": lim.SEED,
+        "duration": lim.positive(lim.MAX_DURATION, "s"),
+        "mission": lim.Each(1, 1000, "waypoints"), "obstacles": lim.Each(0, lim.MAX_OBSTACLES, "obstacles"),
+        "random_obstacles": lim.Maybe(lim.Nested())}
+    """Field bounds (:mod:`pgoa_drake.limits`); every nested config has its own table."""
+
 
 # -- loading --------------------------------------------------------------------------
 def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
@@ -159,6 +197,7 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
         node = yaml_check.compose(text)
         if node is None:
             raise yaml_check.SchemaError("", "the file is empty")
+        yaml_check.expanded_size(node, lim.MAX_YAML_NODES)
         yaml_check.check(node, Scenario)
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except yaml_check.SchemaError as e:
@@ -177,7 +216,12 @@ def load_scenario(path: str | Path, *, seed: int | None = None,
     """Read and validate a scenario file; `seed` and `planner` override the file's."""
     path = Path(path)
     try:
-        text = path.read_text()
+        with open(path, "rb") as f:   # at most one byte past the limit: /dev/zero ends too
+            data = f.read(lim.MAX_FILE_BYTES + 1)
+        if len(data) > lim.MAX_FILE_BYTES:
+            raise ScenarioError("", f"larger than {lim.MAX_FILE_BYTES:,} bytes (the scenario file limit)",
+                                str(path))
+        text = data.decode("utf-8")
     except FileNotFoundError:
         raise ScenarioError("", "no such file", str(path)) from None
     except UnicodeDecodeError as e:
@@ -196,8 +240,7 @@ def with_overrides(scenario: Scenario, *, seed: int | None = None,
     """A copy with the command-line overrides applied (seed also re-seeds the obstacles)."""
     changes = {}
     if seed is not None:
-        _check_seed("seed", seed)
-        changes["seed"] = int(seed)
+        changes["seed"] = check_seed(seed)
         if scenario.random_obstacles is not None:
             changes["random_obstacles"] = dc.replace(scenario.random_obstacles, seed=None)
     if planner is not None:
@@ -206,10 +249,17 @@ def with_overrides(scenario: Scenario, *, seed: int | None = None,
         except ValueError as e:
             raise ScenarioError("planner", str(e)) from None
     if duration is not None:
-        if not duration > 0:
-            raise ScenarioError("duration", f"must be > 0, got {duration}")
+        try:
+            Scenario.BOUNDS["duration"].check(duration, "duration")
+        except lim.FieldError as e:
+            raise ScenarioError(e.field, e.message) from None
         changes["duration"] = float(duration)
-    return dc.replace(scenario, **changes)
+    if not changes:
+        return scenario
+    changed = dc.replace(scenario, **changes)
+    if planner is not None or duration is not None:
+        validate_scenario(changed)   # the new planner's bounds and the log size
+    return changed
 
 
 def dump_scenario(scenario: Scenario) -> str:
@@ -263,21 +313,6 @@ def scenario_polygons(scenario: Scenario) -> list[shapely.Polygon]:
 
 
 # -- validation -----------------------------------------------------------------------
-def _positive(field: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ScenarioError(field, f"must be > 0, got {value}")
-
-
-def _non_negative(field: str, value: float) -> None:
-    if not (math.isfinite(value) and value >= 0):
-        raise ScenarioError(field, f"must be >= 0, got {value}")
-
-
-def _xy(field: str, value: list[float]) -> None:
-    if len(value) != 2:
-        raise ScenarioError(field, f"must be [x, y], got {value}")
-
-
 def _check_polygon(field: str, poly: shapely.Polygon) -> None:
     if poly.is_empty or poly.convex_hull.area <= 0.0:
         raise ScenarioError(field, "is degenerate (zero area)")
@@ -287,34 +322,51 @@ def _check_polygon(field: str, poly: shapely.Polygon) -> None:
         raise ScenarioError(field, "is degenerate (zero area)")
 
 
-MAX_SEED = 2**63 - 1
+MAX_SEED = lim.MAX_SEED
 
 
-def _check_seed(field: str, seed) -> None:
-    if seed is not None and not 0 <= seed <= MAX_SEED:
-        raise ScenarioError(field, f"must be in [0, 2**63 - 1], got {seed}")
+def check_seed(seed, field: str = "seed", source: str = "<scenario>") -> int:
+    """`seed` as an int if it is a valid seed (an integer in [0, 2**63 - 1]: what numpy's
+    generators and :func:`pgoa_drake.scenario_families.generate` take), else ScenarioError.
+    ``pgoa run --seed``, ``pgoa scenario --seed`` and ``pgoa bench --seeds`` all use this rule."""
+    try:
+        lim.SEED.check(seed, field)
+    except lim.FieldError as e:
+        raise ScenarioError(e.field, e.message, source) from None
+    return int(seed)
+
+
+def _vertex_count(ob: Obstacle) -> int:
+    if isinstance(ob, PolygonObstacle):
+        return len(ob.vertices)
+    if isinstance(ob, WallObstacle):
+        return len(ob.points)
+    return 0
 
 
 def validate_scenario(s: Scenario) -> None:
-    """Raise ScenarioError for the first invalid value (field named by dotted path)."""
-    _check_seed("seed", s.seed)
-    if s.random_obstacles is not None:
-        _check_seed("random_obstacles.seed", s.random_obstacles.seed)
+    """Raise ScenarioError for the first invalid value (field named by dotted path): every
+    field against its bounds (``BOUNDS`` next to each config, :mod:`pgoa_drake.limits`), the
+    planner config's own ``validate(scenario)``, then the rules that join fields."""
+    try:
+        lim.check_fields(s)
+        check = getattr(s.planner, "validate", None)
+        if check is not None:
+            try:
+                check(s)
+            except lim.FieldError as e:
+                raise lim.FieldError(f"planner.{e.field}", e.message) from None
+    except ScenarioError:
+        raise
+    except lim.FieldError as e:
+        raise ScenarioError(e.field, e.message) from None
+    _check_sizes(s)
     a = s.auv
-    for name in ("length", "cruise_speed", "avoidance_speed", "min_turn_radius",
-                 "max_turn_rate_deg", "max_acceleration", "max_speed", "dt", "safety_distance"):
-        _positive(f"auv.{name}", getattr(a, name))
-    _xy("auv.current", a.current)
     for name in ("cruise_speed", "avoidance_speed"):
         if getattr(a, name) > a.max_speed:
             raise ScenarioError(f"auv.{name}", f"exceeds auv.max_speed ({a.max_speed})")
-    if s.sonar.n_beams < 1:
-        raise ScenarioError("sonar.n_beams", f"must be >= 1, got {s.sonar.n_beams}")
-    _positive("sonar.range", s.sonar.range)
-    _positive("sonar.ping_period", s.sonar.ping_period)
-    _non_negative("sonar.noise_std_per_m", s.sonar.noise_std_per_m)
-    if not 0 < s.sonar.fov_deg <= 360:
-        raise ScenarioError("sonar.fov_deg", f"must be in (0, 360], got {s.sonar.fov_deg}")
+    if s.start.speed is not None and s.start.speed > a.max_speed:
+        raise ScenarioError("start.speed", f"exceeds auv.max_speed ({a.max_speed:g} m/s), got {s.start.speed:g}")
     if s.perception.safety_distance != a.safety_distance:
         raise ScenarioError("perception.safety_distance",
                             f"must equal auv.safety_distance ({a.safety_distance}), got {s.perception.safety_distance}")
@@ -322,57 +374,38 @@ def validate_scenario(s: Scenario) -> None:
         s.perception.check(s.sonar)
     except ValueError as e:
         raise ScenarioError("perception", str(e)) from None
-    _positive("guidance.lookahead", s.guidance.lookahead)
-    _positive("guidance.heading_gain", s.guidance.heading_gain)
-    _positive("duration", s.duration)
-    _positive("planner.replan_period", s.planner.replan_period)
-    if hasattr(s.planner, "speed"):
-        _positive("planner.speed", s.planner.speed)
-    if s.world.geofence_inside is not None:
-        _non_negative("world.geofence_inside", s.world.geofence_inside)
-    b = s.world.bounds
-    if len(b) != 4 or not (b[0] < b[2] and b[1] < b[3]):
-        raise ScenarioError("world.bounds", f"must be [xmin, ymin, xmax, ymax] with min < max, got {b}")
-    _xy("start.position", s.start.position)
-    if s.start.speed is not None:
-        _non_negative("start.speed", s.start.speed)
-    if not s.mission:
-        raise ScenarioError("mission", "needs at least one waypoint")
-    for i, wp in enumerate(s.mission):
-        _xy(f"mission[{i}].position", wp.position)
-        _positive(f"mission[{i}].radius", wp.radius)
-        if wp.mode not in WAYPOINT_MODES:
-            raise ScenarioError(f"mission[{i}].mode", f"must be one of {', '.join(WAYPOINT_MODES)}, got '{wp.mode}'")
     for i, ob in enumerate(s.obstacles):
         field = f"obstacles[{i}]"
-        if isinstance(ob, PolygonObstacle):
-            if len(ob.vertices) < 3 or any(len(v) != 2 for v in ob.vertices):
-                raise ScenarioError(f"{field}.vertices", "needs at least 3 [x, y] vertices")
-        elif isinstance(ob, WallObstacle):
-            if len(ob.points) < 2 or any(len(v) != 2 for v in ob.points):
-                raise ScenarioError(f"{field}.points", "needs at least 2 [x, y] points")
-            _positive(f"{field}.thickness", ob.thickness)
-        else:
-            _xy(f"{field}.centre", ob.centre)
-            for name in ("inner_radius", "pitch", "turns", "thickness"):
-                _positive(f"{field}.{name}", getattr(ob, name))
-            if ob.thickness >= ob.pitch:
-                raise ScenarioError(f"{field}.thickness", "must be less than pitch (the windings would touch)")
+        if isinstance(ob, VortexObstacle) and ob.thickness >= ob.pitch:
+            raise ScenarioError(f"{field}.thickness", "must be less than pitch (the windings would touch)")
         _check_polygon(field, obstacle_polygon(ob))
     r = s.random_obstacles
     if r is not None:
-        if r.kind not in RANDOM_KINDS:
-            raise ScenarioError("random_obstacles.kind", f"must be one of {', '.join(RANDOM_KINDS)}, got '{r.kind}'")
-        if r.count < 0:
-            raise ScenarioError("random_obstacles.count", f"must be >= 0, got {r.count}")
         sr = r.size_range
-        if len(sr) != 2 or not (0 < sr[0] <= sr[1]):
+        if not sr[0] <= sr[1]:
             raise ScenarioError("random_obstacles.size_range", f"must be [min, max] with 0 < min <= max, got {sr}")
-        if not 0 <= r.blocking <= r.count:
+        if not r.blocking <= r.count:
             raise ScenarioError("random_obstacles.blocking", f"must be in [0, count], got {r.blocking}")
-        for name in ("min_gap", "keep_clear", "spread"):
-            _non_negative(f"random_obstacles.{name}", getattr(r, name))
     _check_clear_of_obstacles(s)
+
+
+def _check_sizes(s: Scenario) -> None:
+    """The world's extent, the obstacle and vertex totals and the log size within their limits."""
+    b = s.world.bounds
+    if not (b[0] < b[2] and b[1] < b[3]):
+        raise ScenarioError("world.bounds", f"must be [xmin, ymin, xmax, ymax] with min < max, got {b}")
+    if max(b[2] - b[0], b[3] - b[1]) > lim.MAX_EXTENT:
+        raise ScenarioError("world.bounds", f"must be at most {lim.MAX_EXTENT:g} m wide and high, got {b}")
+    n = len(s.obstacles) + (s.random_obstacles.count if s.random_obstacles is not None else 0)
+    if n > lim.MAX_OBSTACLES:
+        raise ScenarioError("obstacles", f"{n} obstacles (explicit and random) are more than {lim.MAX_OBSTACLES}")
+    vertices = sum(_vertex_count(ob) for ob in s.obstacles)
+    if vertices > lim.MAX_TOTAL_VERTICES:
+        raise ScenarioError("obstacles", f"{vertices} vertices in all are more than {lim.MAX_TOTAL_VERTICES:,}")
+    values = s.duration / s.auv.dt * (s.sonar.n_beams + 16)
+    if values > lim.MAX_LOGGED_VALUES:
+        raise ScenarioError("duration", f"{s.duration:g} s at auv.dt {s.auv.dt:g} s with {s.sonar.n_beams} "
+                            f"beams logs {values:.3g} values, more than {lim.MAX_LOGGED_VALUES:,}")
 
 
 def _check_clear_of_obstacles(s: Scenario) -> None:

@@ -33,15 +33,56 @@ class SchemaError(ValueError):
         self.message = message
 
 
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)   # libyaml's, when PyYAML has it
+
+
 def compose(text: str) -> yaml.Node | None:
     """Parse YAML text into a node tree; a syntax error becomes a SchemaError."""
     try:
-        return yaml.compose(text, Loader=yaml.SafeLoader)
+        return yaml.compose(text, Loader=_LOADER)
+    except RecursionError:
+        raise SchemaError("", "invalid YAML: nested too deeply") from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
         problem = getattr(e, "problem", None) or str(e).splitlines()[0]
         raise SchemaError("", f"invalid YAML: {problem}{where}") from None
+
+
+MAX_DEPTH = 50
+"""Nesting depth of lists and mappings (a scenario needs 6)."""
+
+
+def expanded_size(node: yaml.Node, limit: int) -> int:
+    """Nodes of the tree once every alias is expanded, counted without expanding them (each
+    shared node once, times how often it is reached); SchemaError past `limit` or for an
+    alias that contains itself."""
+    sizes: dict[int, int] = {}
+    on_path: set[int] = set()
+
+    def size(n: yaml.Node) -> int:
+        key = id(n)
+        if key in sizes:
+            return sizes[key]
+        if key in on_path:
+            raise SchemaError("", f"a recursive alias{_line(n)}")
+        if len(on_path) >= MAX_DEPTH:
+            raise SchemaError("", f"nested more than {MAX_DEPTH} deep{_line(n)}")
+        total = 1
+        if not isinstance(n, yaml.ScalarNode):
+            on_path.add(key)
+            children = n.value if isinstance(n, yaml.SequenceNode) else [c for kv in n.value for c in kv]
+            for child in children:
+                total += size(child)
+                if total > limit:
+                    break
+            on_path.discard(key)
+        sizes[key] = total
+        if total > limit:
+            raise SchemaError("", f"more than {limit:,} YAML nodes once aliases are expanded")
+        return total
+
+    return size(node)
 
 
 def check(node: yaml.Node | None, schema: type, path: str = "") -> None:
@@ -122,12 +163,18 @@ def _check_dataclass(node: yaml.Node, tp, path: str) -> None:
         _check(value_node, hints[key], child)
 
 
+_DECIMAL_INT = re.compile(r"^[-+]?(0|[1-9][0-9]*)$")
+_PLAIN_FLOAT = re.compile(r"^[-+]?([0-9]+\.[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$")
 _EXPONENT_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
 
 
 def _as_number(tag: str, value: str) -> float | None:
     """The float a scalar stands for, or None. YAML 1.1 (PyYAML) reads '1e3' as a string;
     drake's loader takes it as a number, so we do too."""
+    if tag == _INT and _DECIMAL_INT.match(value):
+        return float(value)
+    if tag == _FLOAT and _PLAIN_FLOAT.match(value):
+        return float(value)
     if tag in (_INT, _FLOAT):
         return float(yaml.safe_load(value))
     if tag == _STR and _EXPONENT_FLOAT.match(value.strip()):

@@ -39,10 +39,12 @@ the vortex APF ends stuck on every seed.
 
 import dataclasses as dc
 import math
+from typing import ClassVar
 
 import numpy as np
 
 from pgoa_drake import guidance_vector
+from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
@@ -68,6 +70,17 @@ class ApfPlannerConfig(BaselinePlannerConfig):
     stuck_window_s: float = 150.0
     """Give up ('stuck') after this long without progress toward the target [s]; APF's
     default gives up, as the others do not, because a potential-field minimum never clears."""
+
+    BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | {
+        "replan_period": lim.PERIOD, "k_att": lim.positive(lim.MAX_WEIGHT), "k_rep": lim.WEIGHT,
+        "k_tan": lim.WEIGHT, "influence_distance": lim.DISTANCE, "sector_deg": lim.positive(360.0, "deg")}
+
+    def validate(self, scenario) -> None:
+        """FieldError unless rho_0 > D_s (Khatib's profile divides by 1/D_s - 1/rho_0)."""
+        ds = scenario.auv.safety_distance
+        if not self.influence_distance > ds:
+            raise lim.FieldError("influence_distance", f"must exceed auv.safety_distance ({ds:g} m), "
+                                 f"got {self.influence_distance:g}")
 
 
 @dc.dataclass(frozen=True)

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+from typing import ClassVar
 
 import numpy as np
 
+from pgoa_drake import limits as lim
 from pgoa_drake.config import AuvConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.geometry import point_clearance, segment_clearance  # noqa: F401 (re-exported)
 from pgoa_drake.obstacle_memory import ObstacleMemory
@@ -30,6 +32,10 @@ class BaselinePlannerConfig:
     """Give up ('stuck') after this long without progress toward the target [s]; 0: never."""
     stuck_progress_m: float = 10.0
     """What counts as progress: the distance to the target dropping by this much [m]."""
+
+    BOUNDS: ClassVar[dict] = {"caution_distance": lim.MARGIN, "stuck_window_s": lim.HOLD,
+                              "stuck_progress_m": lim.DISTANCE}
+    """Field bounds (:mod:`pgoa_drake.limits`); each baseline's table adds its own fields."""
 
 
 GEOFENCE_SPACING = 4.0

@@ -5,10 +5,12 @@ It proves the planner port contract and is the "no avoidance" reference.
 
 
 import dataclasses as dc
+from typing import ClassVar
 
 import numpy as np
 
 from pgoa_drake import guidance_vector
+from pgoa_drake import limits as lim
 from pgoa_drake.planners.base import PlanResult
 
 
@@ -17,7 +19,14 @@ class DirectPlannerConfig:
     replan_period: float = 1.0
     """Seconds between replans."""
     speed: float = 3.5
-    """Commanded speed [m/s] (the paper's cruise speed)."""
+    """Commanded speed [m/s] (the paper's cruise speed); at most auv.max_speed."""
+
+    BOUNDS: ClassVar[dict] = {"replan_period": lim.PERIOD, "speed": lim.SPEED}
+
+    def validate(self, scenario) -> None:
+        """FieldError unless the speed is within the vehicle's."""
+        if self.speed > scenario.auv.max_speed:
+            raise lim.FieldError("speed", f"exceeds auv.max_speed ({scenario.auv.max_speed:g} m/s), got {self.speed:g}")
 
 
 class DirectPlanner:

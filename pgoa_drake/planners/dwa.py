@@ -44,10 +44,12 @@ cap 2 D_s; replanning every 0.5 s (1.75 m at cruise speed).
 
 import dataclasses as dc
 import math
+from typing import ClassVar
 
 import numpy as np
 
 from pgoa_drake import guidance_vector
+from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
@@ -76,6 +78,18 @@ class DwaPlannerConfig(BaselinePlannerConfig):
     """Arcs closer than this to a remembered return are not admissible [m] (default D_s)."""
     clearance_cap: float = 50.0
     """Clearance beyond this scores the same [m] (default 2 D_s)."""
+
+    BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | {
+        "replan_period": lim.PERIOD, "n_rates": lim.count(1, 1001), "horizon_m": lim.DISTANCE,
+        "n_points": lim.count(1, 1000), "alpha": lim.WEIGHT, "beta": lim.WEIGHT, "gamma": lim.WEIGHT,
+        "admissible_clearance": lim.MARGIN, "clearance_cap": lim.DISTANCE}
+
+    def validate(self, scenario) -> None:
+        """FieldError unless horizon_m >= pi R_turn (half a minimum turning circle)."""
+        half_circle = math.pi * scenario.auv.min_turn_radius
+        if self.horizon_m < half_circle - 1e-9:
+            raise lim.FieldError("horizon_m", f"is shorter than half a minimum turning circle "
+                                 f"(pi auv.min_turn_radius = {half_circle:.1f} m), got {self.horizon_m:g}")
 
 
 @dc.dataclass(frozen=True)

@@ -48,10 +48,12 @@ the look-ahead long. Replanning every 1 s (0.5 s changed nothing).
 
 import dataclasses as dc
 import math
+from typing import ClassVar
 
 import numpy as np
 
 from pgoa_drake import guidance_vector
+from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable, frozen
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
@@ -92,6 +94,19 @@ class PsoPlannerConfig(BaselinePlannerConfig):
     toward the target [1/m]."""
     outlook_m: float = 80.0
     """Length of that onward line [m] (default: the sonar range)."""
+
+    BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | {
+        "replan_period": lim.PERIOD, "swarm_size": lim.count(1, 1000), "iterations": lim.count(1, 1000),
+        "inertia_start": lim.at_least(0.0, 2.0), "inertia_end": lim.at_least(0.0, 2.0),
+        "c1": lim.at_least(0.0, 10.0), "c2": lim.at_least(0.0, 10.0), "min_range": lim.DISTANCE,
+        "w_target": lim.WEIGHT, "w_length": lim.WEIGHT, "w_turn": lim.WEIGHT, "w_safety": lim.WEIGHT,
+        "w_outlook": lim.WEIGHT, "outlook_m": lim.MARGIN}
+
+    def validate(self, scenario) -> None:
+        """FieldError unless the search range [min_range, sonar range] is not empty."""
+        if not self.min_range < scenario.sonar.range:
+            raise lim.FieldError("min_range", f"must be less than sonar.range ({scenario.sonar.range:g} m), "
+                                 f"got {self.min_range:g}")
 
 
 @dc.dataclass(frozen=True, eq=False)

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+from typing import ClassVar
 
 import numpy as np
 
 from pgoa_drake import guidance_vector
+from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable
 from pgoa_drake.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
@@ -36,6 +38,14 @@ class RoutePlannerConfig(BaselinePlannerConfig):
     """The guidance point lies at most this far along the route [m]."""
     step: float = 5.0
     """The route is searched for its farthest visible point every this many metres [m]."""
+
+    BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | {
+        "replan_period": lim.PERIOD, "cell": lim.at_least(0.5, 1000.0, "m"),
+        "lookahead": lim.positive(5000.0, "m"), "step": lim.at_least(0.5, 5000.0, "m")}
+
+    def validate(self, scenario) -> None:
+        """FieldError if the grid over world.bounds has more than limits.MAX_GRID_CELLS cells."""
+        lim.check_grid("cell", scenario.world.bounds, self.cell)
 
 
 @dc.dataclass(frozen=True, eq=False)

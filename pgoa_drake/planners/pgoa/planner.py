@@ -21,10 +21,12 @@ At each replan:
 
 import dataclasses as dc
 import math
+from typing import ClassVar
 
 import numpy as np
 
 from pgoa_drake import guidance_vector
+from pgoa_drake import limits as lim
 from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.common import PlannerContext, scan_points
@@ -157,6 +159,33 @@ class PgoaPlannerConfig:
     arc_min_rate_fraction: float = 0.25
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
+
+    BOUNDS: ClassVar[dict] = {
+        "replan_period": lim.PERIOD, "solver": lim.OneOf(program.SOLVERS), "max_iterations": lim.count(1, 10_000),
+        "horizon_steps": lim.count(1, 100), "step_s": lim.Range(0.01, 600.0, "s"),
+        "k_safety": lim.WEIGHT, "k_heading": lim.WEIGHT, "k_target": lim.WEIGHT, "k_area": lim.WEIGHT,
+        "trap_strategy": lim.OneOf(TRAP_STRATEGIES), "route_cell": lim.at_least(0.5, 1000.0, "m"),
+        "route_margin": lim.MARGIN, "route_margin_cost": lim.count(1, 1000),
+        "route_lookahead": lim.positive(5000.0, "m"), "route_step": lim.at_least(0.5, 5000.0, "m"),
+        "route_agreement_deg": lim.HALF_TURN, "safety_margin": lim.MARGIN, "clear_margin": lim.MARGIN,
+        "clear_length": lim.MARGIN, "solve_cell": lim.at_least(0.1, 1000.0, "m"),
+        "max_solve_points": lim.count(1, 10_000), "memory_horizon_s": lim.HOLD, "side_hold_s": lim.HOLD,
+        "swap_side_hold_s": lim.HOLD, "edge_offset": lim.MARGIN, "gamma_c": lim.FRACTION,
+        "gap_overshoot": lim.MARGIN, "gap_margin": lim.MARGIN, "goal_hold_s": lim.HOLD,
+        "hold_max_bearing_deg": lim.HALF_TURN, "hold_reached": lim.MARGIN, "follow_distance": lim.DISTANCE,
+        "follow_min_ahead": lim.MARGIN, "follow_sweep_deg": lim.at_least(0.1, 180.0, "deg"),
+        "follow_after_s": lim.HOLD, "progress_step": lim.DISTANCE, "hemmed_fraction": lim.FRACTION,
+        "hemmed_radius": lim.DISTANCE, "direction_bins": lim.count(4, 3600), "trap_radius": lim.DISTANCE,
+        "exit_tolerance_deg": lim.HALF_TURN, "previous_plan_max_age_s": lim.HOLD, "reuse_plan_s": lim.HOLD,
+        "reuse_goal_tolerance": lim.MARGIN, "min_plan_speed": lim.SPEED, "clearance_relax": lim.MARGIN,
+        "emergency_turns": lim.count(1, 1000), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
+        "escape_check": lim.Flag(), "arc_min_rate_fraction": lim.FRACTION}
+    """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
+
+    def validate(self, scenario) -> None:
+        """FieldError if the route strategy's grid over world.bounds has too many cells."""
+        if self.trap_strategy == modes.ROUTE:
+            lim.check_grid("route_cell", scenario.world.bounds, self.route_cell)
 
 
 REUSED = -2
