@@ -105,11 +105,14 @@ def _json_value(v):
 
 
 def write_log_csv(episode, path) -> None:
-    """time, x, y, psi, u, heading_rate_cmd, speed_cmd, nearest sonar return (0 = none)."""
+    """time, x, y, psi, u, heading_rate_cmd, speed_cmd, nearest sonar return (0 = none);
+    written whole or not at all (:func:`pgoa_drake.outputs.replacing`)."""
+    from pgoa_drake.outputs import replacing
+
     log = episode.log
     ranges = log["ranges"]
     nearest = [float(r[r > 0].min()) if (r > 0).any() else 0.0 for r in ranges]
-    with open(path, "w", newline="") as f:
+    with replacing(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time", "x", "y", "psi", "u", "heading_rate_cmd", "speed_cmd", "nearest_return"])
         for i, t in enumerate(log["t"]):
@@ -131,7 +134,7 @@ def _load(args, planner: str | None = None):
     """The scenario of ``pgoa run`` / ``pgoa scenario``: the file, or the bench's episode of
     --kind at --seed (:func:`pgoa_drake.bench.episode_scenario`)."""
     from pgoa_drake import bench
-    from pgoa_drake.scenario import ScenarioError, load_scenario
+    from pgoa_drake.scenario import ScenarioError, check_seed, load_scenario
 
     source = f"pgoa {args.command}"
     if (args.scenario is None) == (args.kind is None):
@@ -141,9 +144,7 @@ def _load(args, planner: str | None = None):
     kinds = bench.all_kinds()
     if args.kind not in kinds:
         raise ScenarioError("--kind", f"unknown kind '{args.kind}' (known: {', '.join(kinds)})", source)
-    seed = 1 if args.seed is None else args.seed
-    if not 0 <= seed < 2**63:
-        raise ScenarioError("--seed", f"must be in [0, 2**63 - 1], got {seed}", source)
+    seed = 1 if args.seed is None else check_seed(args.seed, "--seed", source)
     try:
         return bench.episode_scenario(args.kind, seed, planner)
     except ScenarioError as e:
@@ -152,17 +153,36 @@ def _load(args, planner: str | None = None):
         raise ScenarioError("--kind", str(e), source) from None
 
 
+def _check_outputs(args) -> None:
+    """The --plot and --log paths can be written (before the episode runs)."""
+    from pgoa_drake.outputs import check_output, plot_formats
+    from pgoa_drake.scenario import ScenarioError
+
+    if args.plot is not None:
+        check_output(args.plot, "--plot", plot_formats())
+    if args.log is not None:
+        check_output(args.log, "--log")
+    if args.plot is not None and args.log is not None and os.path.abspath(args.plot) == os.path.abspath(args.log):
+        raise ScenarioError("--log", "is the --plot path too", args.log)
+
+
 def _cmd_run(args) -> int:
-    from pgoa_drake.scenario import with_overrides
+    from pgoa_drake.scenario import ScenarioError, with_overrides
     from pgoa_drake.simulation import run_episode
 
     scenario = _load(args, planner=args.planner)
     if args.duration is not None:
-        scenario = with_overrides(scenario, duration=args.duration)
+        try:
+            scenario = with_overrides(scenario, duration=args.duration)
+        except ScenarioError as e:
+            raise e.with_source(args.scenario or f"pgoa {args.command}") from None
+    _check_outputs(args)
     episode = run_episode(scenario)
     if args.plot:
+        from pgoa_drake.outputs import replacing
         from pgoa_drake.plotting import plot_episode
-        plot_episode(episode, args.plot)
+        with replacing(args.plot, "wb") as f:
+            plot_episode(episode, f, format=os.path.splitext(args.plot)[1][1:].lower())
     if args.log:
         write_log_csv(episode, args.log)
     if args.json:

@@ -74,9 +74,11 @@ def episode_extent(episodes, margin: float = 100.0) -> tuple[float, float, float
 
 
 def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
-                 show_perception: bool = True, label: str | None = None, extent=None):
+                 show_perception: bool = True, label: str | None = None, extent=None,
+                 format: str | None = None):
     """Draw obstacles, the path (PGOA's coloured by its mode), start, targets and sonar
-    detections; save to `path` if given.
+    detections; save to `path` (a file name or an open binary file) if given, in `format`
+    (e.g. 'png'; default: from the file name's extension).
 
     `extent` (xmin, ymin, xmax, ymax) zooms in; the default is the world's bounds.
     With `show_perception`, the detected convex hulls (red) and smoothed boundaries (blue)
@@ -148,6 +150,6 @@ def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
     ax.legend(loc="upper left", fontsize=8)
     if own and path is not None:
         fig.tight_layout()
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=120, format=format)
         plt.close(fig)
     return ax
