@@ -7,7 +7,6 @@ size; the same vehicle limits and speeds (``scenario.auv``: cruise 3.5 m/s, avoi
 2.0 m/s when something is within ``caution_distance``); the same LOS guidance.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math

@@ -10,7 +10,6 @@ knows nothing of its turning circle, so it may swing closer than D_s in a tight 
 the bench reports its clearance like every other planner's.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math
