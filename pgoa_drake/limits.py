@@ -32,7 +32,7 @@ MIN_BEAMS, MAX_BEAMS = 3, 1024
 MAX_VORTEX_TURNS = 20.0
 """Turns of a vortex wall (90 centre-line points a turn)."""
 MAX_COORD = 1e6
-"""|x| and |y| of every position, vertex and bound [m]."""
+"""The largest absolute x or y of every position, vertex and bound [m]."""
 MAX_EXTENT = 20_000.0
 """Width and height of world.bounds [m]."""
 MAX_DISTANCE = MAX_EXTENT
@@ -56,7 +56,7 @@ MAX_WEIGHT = 1e6
 MAX_SEED = 2**63 - 1
 """Seeds are in [0, MAX_SEED]: what numpy's generators and scenario_families take."""
 MAX_BENCH_SEEDS = 100_000
-"""Seeds in one ``pgoa bench --seeds`` list."""
+"""Seeds in one ``pgoa bench --seeds`` list (for bench.parse_seeds to enforce)."""
 MAX_TEXT = 10_000
 """Characters of a scenario's name or description."""
 

@@ -41,7 +41,7 @@ def compose(text: str) -> yaml.Node | None:
     try:
         return yaml.compose(text, Loader=_LOADER)
     except RecursionError:
-        raise SchemaError("", "invalid YAML: nested too deeply") from None
+        raise SchemaError("", "invalid YAML: exceeded the maximum nesting depth") from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
@@ -67,7 +67,7 @@ def expanded_size(node: yaml.Node, limit: int) -> int:
         if key in on_path:
             raise SchemaError("", f"a recursive alias{_line(n)}")
         if len(on_path) >= MAX_DEPTH:
-            raise SchemaError("", f"nested more than {MAX_DEPTH} deep{_line(n)}")
+            raise SchemaError("", f"exceeded the maximum nesting depth of {MAX_DEPTH}{_line(n)}")
         total = 1
         if not isinstance(n, yaml.ScalarNode):
             on_path.add(key)
