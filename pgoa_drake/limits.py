@@ -25,6 +25,8 @@ MAX_POLYGON_VERTICES = 10_000
 """Vertices of one polygon obstacle, points of one wall."""
 MAX_TOTAL_VERTICES = 100_000
 """Vertices and wall points over every obstacle of a scenario."""
+MAX_WAYPOINTS = 1_000
+"""Waypoints of a mission."""
 MAX_RANDOM_OBSTACLES = 200
 """``random_obstacles.count``."""
 MIN_BEAMS, MAX_BEAMS = 3, 1024
@@ -51,6 +53,8 @@ MAX_LOGGED_VALUES = 30_000_000
 """duration / dt x (n_beams + 16): the values an episode logs (8 bytes each, 240 MB)."""
 MAX_GRID_CELLS = 4_000_000
 """Cells of a route planner's occupancy grid over world.bounds (2000 x 2000)."""
+MAX_PSO_EVALUATIONS = 100_000
+"""PSO swarm_size x iterations: fitness evaluations per replan (default 900)."""
 MAX_WEIGHT = 1e6
 """Every cost weight and gain (dimensionless unless stated)."""
 MAX_SEED = 2**63 - 1

@@ -159,8 +159,6 @@ class Waypoint:
                               "mode": lim.OneOf(WAYPOINT_MODES)}
 
 
-
-
 @dc.dataclass
 class Scenario:
     name: str = ""
@@ -183,7 +181,7 @@ class Scenario:
     BOUNDS: ClassVar[dict] = {
         "name": lim.Text(), "description": lim.Text(), "seed": lim.SEED,
         "duration": lim.positive(lim.MAX_DURATION, "s"),
-        "mission": lim.Each(1, 1000, "waypoints"), "obstacles": lim.Each(0, lim.MAX_OBSTACLES, "obstacles"),
+        "mission": lim.Each(1, lim.MAX_WAYPOINTS, "waypoints"), "obstacles": lim.Each(0, lim.MAX_OBSTACLES, "obstacles"),
         "random_obstacles": lim.Maybe(lim.Nested())}
     """Field bounds (:mod:`pgoa_drake.limits`); every nested config has its own table."""
 

@@ -134,6 +134,10 @@ HAND_CASES = {
                                 "planner.influence_distance", "safety_distance"),
     "pso_min_range_beyond_sonar": (MINIMAL + "planner: !PsoPlannerConfig {min_range: 80.0}\n", [],
                                    "planner.min_range", "sonar.range"),
+    "pso_too_many_evaluations": (MINIMAL + "planner: !PsoPlannerConfig {swarm_size: 1000, iterations: 1000}\n", [],
+                                 "planner.iterations", "evaluations"),
+    "too_many_waypoints": (MINIMAL + "  - &w {position: [1000.0, 1000.0]}\n" + "  - *w\n" * 1000, [], "mission",
+                           "needs 1 to 1000"),
     "direct_speed_over_max": (MINIMAL + "planner: !DirectPlannerConfig {speed: 6.0}\n", [], "planner.speed",
                               "max_speed"),
     "route_grid_too_big": (MINIMAL + "world: {bounds: [0.0, 0.0, 20000.0, 20000.0]}\n"

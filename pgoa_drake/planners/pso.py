@@ -103,7 +103,11 @@ class PsoPlannerConfig(BaselinePlannerConfig):
         "w_outlook": lim.WEIGHT, "outlook_m": lim.MARGIN}
 
     def validate(self, scenario) -> None:
-        """FieldError unless the search range [min_range, sonar range] is not empty."""
+        """FieldError unless the search range [min_range, sonar range] is not empty and a
+        replan evaluates at most limits.MAX_PSO_EVALUATIONS particles."""
+        if self.swarm_size * self.iterations > lim.MAX_PSO_EVALUATIONS:
+            raise lim.FieldError("iterations", f"swarm_size x iterations = {self.swarm_size * self.iterations:,} "
+                                 f"is more than {lim.MAX_PSO_EVALUATIONS:,} evaluations per replan")
         if not self.min_range < scenario.sonar.range:
             raise lim.FieldError("min_range", f"must be less than sonar.range ({scenario.sonar.range:g} m), "
                                  f"got {self.min_range:g}")
