@@ -218,8 +218,16 @@ def _bench_inputs(args):
 
     kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     planners = bench.parse_list(args.planners, PLANNERS, "--planners")
-    if args.duration is not None and not args.duration > 0:
-        raise bench.BenchError(f"--duration: must be > 0, got {args.duration}")
+    if args.duration is not None:   # the bound of a scenario's duration
+        from pgoa_drake import limits
+        from pgoa_drake.scenario import Scenario
+        try:
+            Scenario.BOUNDS["duration"].check(args.duration, "--duration")
+        except limits.FieldError as e:
+            raise bench.BenchError(str(e)) from None
+    if getattr(args, "seed", None) is not None:   # pgoa figures --seed
+        from pgoa_drake.scenario import check_seed
+        check_seed(args.seed, "--seed", f"pgoa {args.command}")
     paper = any(k in bench.KINDS for k in kinds)
     return kinds, planners, bench.scenarios_dir(args.scenarios) if paper else None
 

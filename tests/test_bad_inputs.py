@@ -346,3 +346,17 @@ def test_refused_by_the_real_command(case, tmp_path):
     p = subprocess.run([sys.executable, "-m", "pgoa_drake.cli", "run", "bad.yaml", *extra, "--plot", "o.png"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert_refused(p.returncode, p.stdout, p.stderr, "bad.yaml", field, fragment, tmp_path)
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["bench", "--duration", "1e9"], "--duration: must be"),
+    (["bench", "--duration", "nan"], "--duration: must be finite"),
+    (["figures", "--duration", "-1"], "--duration: must be"),
+    (["figures", "--seed", "-1"], "pgoa figures: --seed: must be"),
+], ids=["bench_duration_huge", "bench_duration_nan", "figures_duration_negative", "figures_seed_negative"])
+def test_bench_and_figures_options_refused(argv, fragment, tmp_path, capsys):
+    rc = main([*argv, "--out", str(tmp_path / "out")])
+    out, err = capsys.readouterr()
+    assert rc == 2 and out == "" and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith("error: ") and fragment in err, err
+    assert not (tmp_path / "out").exists()
