@@ -7,6 +7,7 @@ planner config: wrong type, below, above, NaN, infinite, huge); the rest are wri
 
 import dataclasses as dc
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -360,3 +361,46 @@ def test_bench_and_figures_options_refused(argv, fragment, tmp_path, capsys):
     assert rc == 2 and out == "" and len(err.splitlines()) == 1 and "Traceback" not in err
     assert err.startswith("error: ") and fragment in err, err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_failed_write_leaves_nothing(tmp_path, capsys, monkeypatch):
+    """A figure that fails half-way through its write leaves neither PATH nor a temporary file."""
+    import pgoa_drake.plotting
+
+    def failing_plot(episode, f, **kwargs):
+        f.write(b"\x89PNG partial")
+        raise OSError(28, "No space left on device", "fig.png")
+
+    monkeypatch.setattr(pgoa_drake.plotting, "plot_episode", failing_plot)
+    (tmp_path / "ok.yaml").write_text(MINIMAL)
+    rc = main(["run", str(tmp_path / "ok.yaml"), "--plot", str(tmp_path / "fig.png")])
+    out, err = capsys.readouterr()
+    assert rc == 2 and err == "error: fig.png: No space left on device\n", err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ok.yaml"]
+
+
+def test_replacing_writes_whole_files_with_the_usual_mode(tmp_path):
+    from pgoa_drake.outputs import replacing
+
+    target = tmp_path / "t.csv"
+    target.write_text("old\n")
+    with pytest.raises(RuntimeError):
+        with replacing(target) as f:
+            f.write("new, half")
+            raise RuntimeError("stop")
+    assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]
+    with replacing(target) as f:
+        f.write("new\n")
+    assert target.read_text() == "new\n" and sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_plot_writes_exactly_the_path(tmp_path, capsys):
+    """An upper-case extension is still its format, and nothing else is written."""
+    (tmp_path / "ok.yaml").write_text(MINIMAL)
+    rc = main(["run", str(tmp_path / "ok.yaml"), "--plot", str(tmp_path / "FIG.SVG")])
+    assert rc == 0, capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["FIG.SVG", "ok.yaml"]
+    assert b"<svg" in (tmp_path / "FIG.SVG").read_bytes()[:500]
