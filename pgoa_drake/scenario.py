@@ -9,7 +9,6 @@ one with :func:`load_scenario`; turn its generator section into explicit polygon
 
 
 import dataclasses as dc
-import math
 from pathlib import Path
 from typing import ClassVar, Optional, Union
 

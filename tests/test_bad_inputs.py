@@ -375,7 +375,7 @@ def test_a_failed_write_leaves_nothing(tmp_path, capsys, monkeypatch):
     (tmp_path / "ok.yaml").write_text(MINIMAL)
     rc = main(["run", str(tmp_path / "ok.yaml"), "--plot", str(tmp_path / "fig.png")])
     out, err = capsys.readouterr()
-    assert rc == 2 and err == "error: fig.png: No space left on device\n", err
+    assert rc == 2 and out == "" and err == "error: fig.png: No space left on device\n", err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ok.yaml"]
 
 
@@ -384,10 +384,9 @@ def test_replacing_writes_whole_files_with_the_usual_mode(tmp_path):
 
     target = tmp_path / "t.csv"
     target.write_text("old\n")
-    with pytest.raises(RuntimeError):
-        with replacing(target) as f:
-            f.write("new, half")
-            raise RuntimeError("stop")
+    with pytest.raises(RuntimeError), replacing(target) as f:
+        f.write("new, half")
+        raise RuntimeError("stop")
     assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]
     with replacing(target) as f:
         f.write("new\n")
