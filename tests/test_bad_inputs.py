@@ -403,3 +403,19 @@ def test_plot_writes_exactly_the_path(tmp_path, capsys):
     assert rc == 0, capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["FIG.SVG", "ok.yaml"]
     assert b"<svg" in (tmp_path / "FIG.SVG").read_bytes()[:500]
+
+
+def test_check_seed_is_the_rule_scenario_families_uses():
+    """check_seed (pgoa run/scenario --seed; for pgoa bench --seeds too) takes exactly the
+    seeds generate takes: integers in [0, 2**63 - 1]."""
+    from pgoa_drake.scenario import ScenarioError, check_seed
+    from pgoa_drake.scenario_families import generate
+
+    for seed in (0, 1, 2**63 - 1):
+        assert check_seed(seed) == seed
+    assert generate("u_trap", 2**63 - 1).seed == 2**63 - 1
+    for seed in (-1, 2**63, 1.0, True, "3"):
+        with pytest.raises(ScenarioError, match="seed: must be an integer"):
+            check_seed(seed)
+    with pytest.raises(ValueError):
+        generate("u_trap", 2**63)
