@@ -336,6 +336,9 @@ def test_scheduler_without_dask_is_one_line_error(monkeypatch, capsys, tmp_path)
     (["--planners", "pgoa,astar"], "--planners: unknown 'astar'"),
     (["--seeds", "5-2"], "--seeds"),
     (["--seeds", "a"], "--seeds"),
+    (["--seeds", "1-10000000000"], "--seeds: more than 100,000 seeds"),
+    (["--seeds", "9223372036854775808"], "--seeds: must be an integer >= 0 and <= 2**63 - 1"),
+    (["--seeds", "-3"], "--seeds"),
     (["--workers", "0"], "--workers"),
     (["--episodes-per-worker", "0"], "--episodes-per-worker: must be >= 1"),
     (["--duration", "-1"], "--duration"),
@@ -358,6 +361,27 @@ def test_missing_scenario_file_is_one_line_error(capsys, tmp_path):
     rc = main(["bench", "--kinds", "dense", "--scenarios", str(tmp_path), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert rc == 2 and len(err.splitlines()) == 1 and "paper_dense_convex.yaml" in err
+
+
+def test_resume_refuses_a_corrupt_journal_in_one_line(tmp_path, capsys):
+    (tmp_path / bench.JOURNAL).write_bytes(b"\xff\xfe\x00kind,planner\n\x80\x81")
+    assert main(["bench", *TINY, "--resume", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and len(err.splitlines()) == 1 and bench.JOURNAL in err and "--resume" in err
+
+
+def test_a_refused_scheduler_leaves_no_journal(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    assert main(["bench", *TINY, "--scheduler", "tcp://127.0.0.1:1", "--out", str(tmp_path)]) == 2
+    assert "--scheduler" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bench_and_run_take_the_same_seeds():
+    from pgoa_drake.limits import MAX_SEED
+
+    assert bench.parse_seeds(f"{MAX_SEED - 1}-{MAX_SEED}") == [MAX_SEED - 1, MAX_SEED]
+    assert bench.parse_seeds("0") == [0]
 
 
 def test_parse_seeds():

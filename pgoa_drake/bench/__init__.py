@@ -214,9 +214,15 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
 
         for row in reused:
             record(row)
-        rows = reused + run_jobs(todo, workers=workers, scheduler=scheduler, progress=progress,
-                                 on_row=record, episodes_per_worker=episodes_per_worker,
-                                 runner=runner)
+        try:
+            rows = reused + run_jobs(todo, workers=workers, scheduler=scheduler, progress=progress,
+                                     on_row=record, episodes_per_worker=episodes_per_worker,
+                                     runner=runner)
+        except BenchError:   # e.g. a refused scheduler: no journal of nothing is left behind
+            if not reused:
+                journal.close()
+                (out / JOURNAL).unlink()
+            raise
     rows.sort(key=episode_key)
     write_outputs(out, rows)
     (out / JOURNAL).unlink()

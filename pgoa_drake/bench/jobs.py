@@ -34,18 +34,32 @@ class BenchError(ValueError):
 
 # -- input --------------------------------------------------------------------------------
 def parse_seeds(text: str) -> list[int]:
-    """'1-100', '3', '1,5,7-9' -> sorted unique seeds."""
+    """'1-100', '3', '1,5,7-9' -> sorted unique seeds. Each must be a seed `pgoa run --seed`
+    takes (:func:`pgoa_drake.scenario.check_seed`), and the list at most
+    :data:`pgoa_drake.limits.MAX_BENCH_SEEDS` long (checked before it is built)."""
+    from pgoa_drake.limits import MAX_BENCH_SEEDS
+    from pgoa_drake.scenario import ScenarioError, check_seed
+
     seeds: set[int] = set()
-    try:
-        for part in text.split(","):
-            lo, dash, hi = part.strip().partition("-")
+    total = 0
+    for part in text.split(","):
+        lo, dash, hi = part.strip().partition("-")
+        try:
             lo_i = int(lo)
             hi_i = int(hi) if dash else lo_i
-            if lo_i < 0 or hi_i < lo_i:
-                raise ValueError
-            seeds.update(range(lo_i, hi_i + 1))
-    except ValueError:
-        raise BenchError(f"--seeds: expected e.g. '1-100' or '1,3,5-7' (seeds >= 0), got '{text}'") from None
+        except ValueError:
+            raise BenchError(f"--seeds: expected e.g. '1-100' or '1,3,5-7' (seeds >= 0), got '{text}'") from None
+        try:
+            check_seed(lo_i, "--seeds")
+            check_seed(hi_i, "--seeds")
+        except ScenarioError as e:
+            raise BenchError(f"--seeds: {e.message}") from None
+        if hi_i < lo_i:
+            raise BenchError(f"--seeds: a range must not go down, got '{part.strip()}'")
+        total += hi_i - lo_i + 1
+        if total > MAX_BENCH_SEEDS:
+            raise BenchError(f"--seeds: more than {MAX_BENCH_SEEDS:,} seeds, got '{text}'")
+        seeds.update(range(lo_i, hi_i + 1))
     return sorted(seeds)
 
 

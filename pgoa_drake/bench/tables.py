@@ -145,9 +145,13 @@ def earlier_rows(out: Path) -> dict[tuple, dict]:
     for path in (out / "episodes.csv", out / JOURNAL):
         if not path.exists():
             continue
-        with open(path, newline="") as f:
-            header = next(csv.reader(f), [])
-        if tuple(header) != COLUMNS:
-            raise BenchError(f"{path}: its columns are not this version's; run without --resume")
-        rows.update((episode_key(r), r) for r in read_table(path))
+        try:
+            with open(path, newline="") as f:
+                header = next(csv.reader(f), [])
+            if tuple(header) != COLUMNS:
+                raise BenchError(f"{path}: its columns are not this version's; run without --resume")
+            rows.update((episode_key(r), r) for r in read_table(path))
+        except (UnicodeDecodeError, csv.Error, KeyError, TypeError) as e:   # a corrupt or foreign file
+            reason = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise BenchError(f"{path}: not a bench table ({reason[:120]}); run without --resume") from None
     return rows

@@ -192,7 +192,8 @@ class PgoaPlannerConfig:
         "hemmed_radius": lim.DISTANCE, "direction_bins": lim.count(4, 3600), "trap_radius": lim.DISTANCE,
         "exit_tolerance_deg": lim.HALF_TURN, "previous_plan_max_age_s": lim.HOLD, "reuse_plan_s": lim.HOLD,
         "reuse_goal_tolerance": lim.MARGIN, "min_plan_speed": lim.SPEED, "clearance_relax": lim.MARGIN,
-        "emergency_turns": lim.count(1, 1000), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
+        "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
+        "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
         "escape_check": lim.Flag(), "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
