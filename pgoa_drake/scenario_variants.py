@@ -17,9 +17,8 @@ def vortex_variant(scenario, seed: int, *, max_tries: int = 50):
     inner_radius of the centre, move with it), inner_radius and pitch scale by U(0.9, 1.1)
     each, and the start moves by U(-40, 40) m in x and y. Positions are clipped 20 m inside
     the world bounds. A draw that :func:`validate_scenario` rejects (e.g. the start inside
-    the wall) is redrawn from the same rng, up to `max_tries` times.
+    the wall) is redrawn from the same rng, up to `max_tries` times (then ScenarioError).
     """
-    from pgoa_drake.bench.jobs import BenchError
     from pgoa_drake.scenario import ScenarioError, VortexObstacle, validate_scenario
 
     if seed == 0:
@@ -59,4 +58,4 @@ def vortex_variant(scenario, seed: int, *, max_tries: int = 50):
             return variant
         except ScenarioError as e:
             last_error = e
-    raise BenchError(f"vortex_variant: no valid variant for seed {seed} in {max_tries} draws ({last_error})")
+    raise ScenarioError("obstacles", f"no valid vortex variant for seed {seed} in {max_tries} draws ({last_error})")
