@@ -268,6 +268,22 @@ def cluttered(rng: np.random.Generator) -> Layout:
     return Layout(posts, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
 
 
+HEAD_ON = {"wall": [[540.0, 700.0], [550.0, 700.0], [550.0, 1300.0], [540.0, 1300.0]],
+           "block": [[540.0, 950.0], [640.0, 950.0], [640.0, 1050.0], [540.0, 1050.0]]}
+"""A 600 m wall and a 100 m block across the way of :func:`head_on`, near face 40 m ahead."""
+
+
+def head_on(obstacle: str, duration: float = 40.0) -> Scenario:
+    """The emergency case of issue 12: at cruise speed straight at a wall or a 100 m block
+    (`obstacle`: a key of HEAD_ON) first seen 40 m ahead. A full turn at R_turn = 25 m
+    reaches 25 m forward, so 15 m is the most any planner can keep."""
+    if obstacle not in HEAD_ON:
+        raise ValueError(f"unknown head-on obstacle '{obstacle}' (known: {', '.join(HEAD_ON)})")
+    return dc.replace(Scenario(), name=f"head_on_{obstacle}", duration=duration,
+                      start=StartConfig(position=[500.0, 1000.0], psi_deg=0.0),
+                      mission=[Waypoint([1500.0, 1000.0])], obstacles=[PolygonObstacle(vertices=HEAD_ON[obstacle])])
+
+
 FAMILIES: dict[str, Callable[[np.random.Generator], Layout]] = {
     "u_trap": u_trap, "c_trap": c_trap, "spiral": spiral, "long_wall": long_wall,
     "gap_barrier": gap_barrier, "cluttered": cluttered,

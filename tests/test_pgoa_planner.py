@@ -358,24 +358,15 @@ def test_an_unknown_emergency_rank_is_refused():
         make_planner(PgoaPlannerConfig(emergency_rank="bold"), SCENARIO)
 
 
-HEAD_ON = {"wall": [[540, 700], [550, 700], [550, 1300], [540, 1300]],
-           "block": [[540, 950], [640, 950], [640, 1050], [540, 1050]]}
-"""A 600 m wall and a 100 m block across the way, their near face 40 m ahead of the start."""
-
-
 def _head_on(obstacle: str, config: PgoaPlannerConfig):
-    from pgoa_drake.scenario import PolygonObstacle, StartConfig, Waypoint
+    from pgoa_drake.scenario_families import head_on
 
-    scenario = dc.replace(Scenario(), name=f"head_on_{obstacle}", duration=40.0,
-                          start=StartConfig(position=[500.0, 1000.0], psi_deg=0.0),
-                          mission=[Waypoint([1500.0, 1000.0])],
-                          obstacles=[PolygonObstacle(vertices=HEAD_ON[obstacle])], planner=config)
-    ep = run_episode(scenario)
+    ep = run_episode(dc.replace(head_on(obstacle), planner=config))
     turning = np.flatnonzero(np.abs(ep.log["heading_rate_cmd"][:, 0]) > 0.02)
     return ep.metrics["min_clearance_m"], float(ep.log["t"][turning[0]])
 
 
-@pytest.mark.parametrize("obstacle", sorted(HEAD_ON))
+@pytest.mark.parametrize("obstacle", ["wall", "block"])
 def test_head_on_at_cruise_speed_first_seen_40_m_ahead(obstacle):
     """A full turn at R_turn = 25 m reaches 25 m forward, so 15 m is possible from 40 m: the
     emergency reaction turns at the first ping that shows it (0.1 s; the first replan, at
