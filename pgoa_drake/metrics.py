@@ -125,3 +125,65 @@ def episode_metrics(t: np.ndarray, state: np.ndarray, clearance: np.ndarray,
         "replans": int(len(plan_ms)),
         "wall_s": float(wall_s),
     }
+
+
+# -- was a collision avoidable when the obstacle was first seen? ----------------------------------
+def first_sighting(ranges: np.ndarray, ping_poses: np.ndarray, offsets: np.ndarray, polygon,
+                   tolerance: float = 2.0) -> int | None:
+    """Index of the first sample whose ping has a return within `tolerance` [m] of `polygon`
+    (shapely), or None: `ranges` (N, n_beams; 0 = no return) and `ping_poses` (N, >= 3: the
+    pose each ping was taken from) as logged, `offsets` the beam angles."""
+    import shapely
+
+    hit = ranges > 0.0
+    rows = np.flatnonzero(hit.any(axis=1))
+    if not len(rows):
+        return None
+    # Only the pings whose returns change need looking at (a ping is held for several samples).
+    changed = np.ones(len(rows), bool)
+    changed[1:] = np.any(ranges[rows[1:]] != ranges[rows[:-1]], axis=1)
+    for i in rows[changed]:
+        a = ping_poses[i, 2] + offsets[hit[i]]
+        r = ranges[i, hit[i]]
+        pts = shapely.points(ping_poses[i, 0] + r * np.cos(a), ping_poses[i, 1] + r * np.sin(a))
+        if (shapely.distance(polygon, pts) <= tolerance).any():
+            return int(i)
+    return None
+
+
+def avoidable_from(pose, turn_radius: float, reach: float, polygon, body_radius: float,
+                   n_points: int = 64) -> bool:
+    """Whether the vehicle at `pose` (x, y, psi) could still miss `polygon` by `body_radius`:
+    a hard turn either way at `turn_radius` until its heading is reversed, or `reach` metres
+    straight on. A vehicle that cannot stop and turns no tighter than `turn_radius` has no
+    other way out, so False means the collision was unavoidable from there."""
+    import shapely
+
+    x, y, psi = (float(v) for v in pose[:3])
+    body = polygon.buffer(body_radius)
+    theta = np.linspace(0.0, np.pi, n_points)
+    ways = [np.column_stack([x + np.linspace(0.0, reach, n_points) * np.cos(psi),
+                             y + np.linspace(0.0, reach, n_points) * np.sin(psi)])]
+    for side in (1.0, -1.0):
+        cx, cy = x - side * turn_radius * np.sin(psi), y + side * turn_radius * np.cos(psi)
+        start = psi - side * 0.5 * np.pi               # the angle of the vehicle seen from the centre
+        ways.append(np.column_stack([cx + turn_radius * np.cos(start + side * theta),
+                                     cy + turn_radius * np.sin(start + side * theta)]))
+    return any(not shapely.LineString(w).intersects(body) for w in ways)
+
+
+def collision_when_seen(ranges: np.ndarray, ping_poses: np.ndarray, offsets: np.ndarray, polygons,
+                        position, *, turn_radius: float, reach: float, body_radius: float) -> dict:
+    """For an episode that ended in a collision at `position`: how far off the obstacle hit
+    was when the sonar first saw it (``collision_first_seen_m``, NaN if never seen) and
+    whether the collision was unavoidable from there (``collision_unavoidable``: no hard turn
+    nor the straight way missed it, :func:`avoidable_from`; True if it was never seen)."""
+    import shapely
+
+    hit = min(polygons, key=lambda p: p.distance(shapely.Point(position)))
+    i = first_sighting(ranges, ping_poses, offsets, hit)
+    if i is None:
+        return {"collision_first_seen_m": float("nan"), "collision_unavoidable": True}
+    pose = ping_poses[i]
+    return {"collision_first_seen_m": float(hit.distance(shapely.Point(pose[0], pose[1]))),
+            "collision_unavoidable": not avoidable_from(pose, turn_radius, reach, hit, body_radius)}

@@ -22,6 +22,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from pgoa_drake import metrics, oracle
+from pgoa_drake.sonar import beam_offsets
 from pgoa_drake.planners import make_planner, planner_name
 from pgoa_drake.signals import AuvState, MissionStatus, PlannerDiagnostics, log_view
 from pgoa_drake.scenario import Scenario, obstacle_polygon, resolve_scenario
@@ -209,6 +210,12 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     oracle_result, oracle_path = oracle.episode_oracle_metrics(
         resolved, built.world.polygons, result["path_length_m"])
     result.update(oracle_result)
+    result.update(collision_first_seen_m=float("nan"), collision_unavoidable=None)
+    if outcome == "collision":
+        result.update(metrics.collision_when_seen(
+            log["ranges"], log["ping_state"], beam_offsets(resolved.sonar), built.world.polygons,
+            log["state"][-1, :2], turn_radius=resolved.auv.min_turn_radius, reach=resolved.sonar.range,
+            body_radius=0.5 * resolved.auv.length))
     result.update(scenario=scenario_name or resolved.name,
                   planner=_planner_label(planner_system, resolved),
                   seed=resolved.seed)
