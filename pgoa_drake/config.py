@@ -86,6 +86,29 @@ class SonarConfig:
 
 
 @dc.dataclass
+class NavigationConfig:
+    """The navigation solution the planner, the perception, the mission and the guidance see
+    (INS/DVL dead reckoning; beyond the paper, which assumes the true pose). Collisions and
+    clearance are always judged on the true pose. Both errors are off by default."""
+
+    drift_fraction: float = 0.0
+    """Position error per metre travelled [-]: the estimate's velocity carries a relative
+    error of this size in a direction drawn once per episode from the seed, so the error is
+    drift_fraction x distance travelled (a DVL scale and misalignment error; 0.005 = 0.5 %)."""
+    heading_noise_std_deg: float = 0.0
+    """Standard deviation of white noise on the heading estimate, drawn every plant step [deg]."""
+
+    BOUNDS: ClassVar[dict] = {"drift_fraction": lim.at_least(0.0, 0.5),
+                              "heading_noise_std_deg": lim.at_least(0.0, 30.0, "deg")}
+    """Field bounds (:mod:`pgoa_drake.limits`)."""
+
+    @property
+    def faulty(self) -> bool:
+        """Whether the estimate differs from the truth at all."""
+        return self.drift_fraction > 0.0 or self.heading_noise_std_deg > 0.0
+
+
+@dc.dataclass
 class LosConfig:
     """Line-of-sight guidance (Eq 43-46) and heading controller."""
 

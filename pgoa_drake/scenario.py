@@ -18,7 +18,7 @@ import shapely
 from pgoa_drake import limits as lim
 from pgoa_drake import yaml_check
 from pgoa_drake import world_gen
-from pgoa_drake.config import AuvConfig, LosConfig, PerceptionConfig, SonarConfig
+from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 
@@ -175,6 +175,7 @@ class Scenario:
     sonar: SonarConfig = dc.field(default_factory=SonarConfig)
     perception: PerceptionConfig = dc.field(default_factory=PerceptionConfig)
     guidance: LosConfig = dc.field(default_factory=LosConfig)
+    navigation: NavigationConfig = dc.field(default_factory=NavigationConfig)
     planner: PlannerConfig = dc.field(default_factory=PgoaPlannerConfig)
 
     BOUNDS: ClassVar[dict] = {

@@ -28,6 +28,7 @@ from pgoa_drake.signals import AuvState, MissionStatus, PlannerDiagnostics, log_
 from pgoa_drake.scenario import Scenario, obstacle_polygon, resolve_scenario
 from pgoa_drake.systems.auv_plant import AuvPlant
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
+from pgoa_drake.systems.navigation import NavigationEstimate
 from pgoa_drake.systems.los_guidance import LosGuidance
 from pgoa_drake.systems.mission_manager import MissionManager
 from pgoa_drake.systems.obstacle_classifier import ObstacleClassifier
@@ -73,6 +74,8 @@ class EpisodeDiagram:
     """name -> VectorLogSink sampled every replan period (SLOW_LOGGED_PORTS)."""
     world: World
     scenario: Scenario
+    logged: dict = dc.field(default_factory=lambda: dict(LOGGED_PORTS))
+    """name -> (system name, output port name) of every logger in `loggers`."""
 
 
 def build_diagram(scenario: Scenario, world: World | None = None,
@@ -94,12 +97,23 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     planner = builder.AddNamedSystem("planner", planner_system)
     los = builder.AddNamedSystem("los_guidance", LosGuidance(auv_cfg, scenario.guidance))
 
-    state = plant.GetOutputPort("state")
-    builder.Connect(state, sonar.GetInputPort("state"))
+    truth = plant.GetOutputPort("state")
+    builder.Connect(truth, sonar.GetInputPort("state"))   # the sonar pings from where the AUV is
+    # The classifier places returns where they were measured: at the ping's pose, as the
+    # navigation believed it. Everything downstream sees the estimate; the monitor and the
+    # metrics judge the truth.
+    ping_pose, state = sonar.GetOutputPort("ping_state"), truth
+    systems = {}
+    if scenario.navigation.faulty:
+        nav = builder.AddNamedSystem("navigation", NavigationEstimate(
+            scenario.navigation, auv_cfg.dt, sonar_cfg.ping_period, seed=scenario.seed))
+        builder.Connect(truth, nav.GetInputPort("state"))
+        builder.Connect(ping_pose, nav.GetInputPort("ping_state"))
+        ping_pose, state = nav.GetOutputPort("ping_estimate"), nav.GetOutputPort("estimate")
+        systems["navigation"] = nav
     builder.Connect(state, mission.GetInputPort("state"))
     builder.Connect(sonar.GetOutputPort("ranges"), mission.GetInputPort("ranges"))
-    # The classifier places returns where they were measured: at the ping's pose.
-    builder.Connect(sonar.GetOutputPort("ping_state"), classifier.GetInputPort("state"))
+    builder.Connect(ping_pose, classifier.GetInputPort("state"))
     builder.Connect(sonar.GetOutputPort("ranges"), classifier.GetInputPort("ranges"))
     builder.Connect(classifier.GetOutputPort("perception"), planner.GetInputPort("perception"))
     if planner.HasInputPort("nearest_return"):
@@ -111,15 +125,18 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     builder.Connect(los.GetOutputPort("heading_rate_cmd"), plant.GetInputPort("heading_rate_cmd"))
     builder.Connect(los.GetOutputPort("speed_cmd"), plant.GetInputPort("speed_cmd"))
 
-    systems = {"auv": plant, "sonar": sonar, "mission": mission, "classifier": classifier,
-               "planner": planner, "los_guidance": los}
+    systems.update({"auv": plant, "sonar": sonar, "mission": mission, "classifier": classifier,
+                    "planner": planner, "los_guidance": los})
+    logged = dict(LOGGED_PORTS)
+    if "navigation" in systems:
+        logged["navigation_estimate"] = ("navigation", "estimate")
     loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, auv_cfg.dt)
-               for name, (sys, port) in LOGGED_PORTS.items()}
+               for name, (sys, port) in logged.items()}
     slow = planner_system.replan_period if isinstance(planner_system, PlannerSystem) else \
         scenario.planner.replan_period
     slow_loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, slow)
                     for name, (sys, port) in SLOW_LOGGED_PORTS.items()}
-    return EpisodeDiagram(builder.Build(), systems, loggers, slow_loggers, world, scenario)
+    return EpisodeDiagram(builder.Build(), systems, loggers, slow_loggers, world, scenario, logged)
 
 
 class EpisodeMonitor:
@@ -246,7 +263,7 @@ def collect_log(built: EpisodeDiagram, root_context) -> dict:
     final_t = root_context.get_time()
     if len(t) == 0 or final_t > t[-1] + 1e-9:
         t = np.append(t, final_t)
-        for name, (sys, port) in LOGGED_PORTS.items():
+        for name, (sys, port) in built.logged.items():
             ctx = built.systems[sys].GetMyContextFromRoot(root_context)
             value = built.systems[sys].GetOutputPort(port).Eval(ctx)
             log[name] = np.vstack([log[name], np.asarray(value)[None, :]])

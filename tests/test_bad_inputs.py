@@ -16,7 +16,7 @@ import pytest
 
 from pgoa_drake import limits as lim
 from pgoa_drake.cli import main
-from pgoa_drake.config import AuvConfig, LosConfig, PerceptionConfig, SonarConfig
+from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PLANNERS
 from pgoa_drake.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
                                  Waypoint, WorldConfig)
@@ -47,6 +47,7 @@ SECTIONS = {
     "sonar": (SonarConfig, lambda kv: f"sonar: {{{kv}}}\n"),
     "perception": (PerceptionConfig, lambda kv: f"perception: {{{kv}}}\n"),
     "guidance": (LosConfig, lambda kv: f"guidance: {{{kv}}}\n"),
+    "navigation": (NavigationConfig, lambda kv: f"navigation: {{{kv}}}\n"),
     "world": (WorldConfig, lambda kv: f"world: {{{kv}}}\n"),
     "start": (StartConfig, None),
     "mission[0]": (Waypoint, None),
