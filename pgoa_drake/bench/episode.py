@@ -7,6 +7,7 @@ import os
 import signal
 import sys
 import threading
+from typing import Callable
 
 from pgoa_drake.bench.jobs import episode_scenario
 from pgoa_drake.bench.tables import COLUMNS, METRIC_COLUMNS
@@ -40,19 +41,26 @@ def _wall_limit(seconds: float | None):
         signal.signal(signal.SIGALRM, previous)
 
 
-def run_job(job: tuple) -> dict:
+def job_scenario(job: tuple):
+    """The scenario of a (kind, planner, seed, path, text, duration, wall_limit_s) job."""
+    kind, planner, seed, path, text, duration, _ = job
+    return episode_scenario(kind, seed, planner, path=path, text=text, duration=duration)
+
+
+def run_job(job: tuple, scenario_of: Callable[[tuple], object] = job_scenario) -> dict:
     """Run one (kind, planner, seed, path, text, duration, wall_limit_s) job; never raises.
 
     An episode that raises, or runs over its wall-time limit, gives a row with outcome
-    'error' and the message in 'error'.
+    'error' and the message in 'error'. `scenario_of` builds the job's scenario (a soak
+    passes one that perturbs it; raising there is an error row too).
     """
-    kind, planner, seed, path, text, duration, wall_limit_s = job
+    kind, planner, seed, _, _, _, wall_limit_s = job
     row = {c: None for c in COLUMNS}
     row.update(kind=kind, planner=planner, seed=seed)
     try:
         from pgoa_drake.simulation import run_episode
 
-        scenario = episode_scenario(kind, seed, planner, path=path, text=text, duration=duration)
+        scenario = scenario_of(job)
         with _wall_limit(wall_limit_s):
             metrics = run_episode(scenario).metrics
         row.update({k: metrics.get(k) for k in METRIC_COLUMNS})
