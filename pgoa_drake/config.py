@@ -70,13 +70,29 @@ class SonarConfig:
     """Range noise: standard deviation = noise_std_per_m * true distance (Eq 6)."""
     ping_period: float = 0.1
     """Sample-and-hold period of the scan [s]."""
+    # Sensor faults, beyond the paper; all off by default (pgoa_drake.sonar applies them in
+    # the order bias, noise, dropout, clutter, ping loss).
+    noise_std_abs: float = 0.0
+    """Absolute range noise [m]: a second, independent Gaussian draw of this standard
+    deviation added to the Eq 6 one, so std = sqrt(noise_std_abs^2 + (noise_std_per_m d)^2)."""
+    dropout_prob: float = 0.0
+    """Probability [0-1] that a beam with a return returns nothing, each beam and ping."""
+    ping_loss_prob: float = 0.0
+    """Probability [0-1] that a whole ping is lost (every beam 0)."""
+    clutter_rate: float = 0.0
+    """Probability [0-1], each beam and ping, of a spurious return uniform in (0, range] [m];
+    it replaces a farther true return and fills a beam without one."""
+    range_bias: float = 0.0
+    """Constant [m] added to every true return; one pushed beyond `range` is lost."""
 
     SEABAT_6012_RANGE = 150.0
 
     BOUNDS: ClassVar[dict] = {
         "n_beams": lim.count(lim.MIN_BEAMS, lim.MAX_BEAMS), "fov_deg": lim.positive(360.0, "deg"),
         "range": lim.positive(2000.0, "m"), "noise_std_per_m": lim.at_least(0.0, 1.0),
-        "ping_period": lim.PERIOD}
+        "ping_period": lim.PERIOD, "noise_std_abs": lim.at_least(0.0, 100.0, "m"),
+        "dropout_prob": lim.FRACTION, "ping_loss_prob": lim.FRACTION, "clutter_rate": lim.FRACTION,
+        "range_bias": lim.at_least(-100.0, 100.0, "m")}
     """Field bounds (:mod:`pgoa_drake.limits`); perception also needs fov_deg < 180."""
 
     @property
