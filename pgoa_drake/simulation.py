@@ -43,6 +43,7 @@ LOGGED_PORTS = {
     "ping_state": ("sonar", "ping_state"),
     "planner_diagnostics": ("planner", "planner_diagnostics"),
     "mission_status": ("mission", "mission_status"),
+    "sonar_faults": ("sonar", "sonar_faults"),
 }
 # Logged once per replan, not every step: each sample runs perceive() (~0.4 ms).
 SLOW_LOGGED_PORTS = {"perception_summary": ("classifier", "perception_summary"),

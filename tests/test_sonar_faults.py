@@ -1,15 +1,22 @@
 """Sonar faults (bias, absolute noise, dropout, clutter, ping loss): rates, exactness,
-determinism and the default left bit-identical, through the pure functions."""
+determinism and the default left bit-identical, through the pure functions, the system's
+context, a simulated episode and the command line."""
 
 import dataclasses as dc
 import math
 
 import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
 from shapely.geometry import box
 
 from pgoa_drake import sonar
+from pgoa_drake.cli import main
 from pgoa_drake.config import SonarConfig
+from pgoa_drake.scenario import load_scenario
+from pgoa_drake.signals import SonarFaults, log_view
+from pgoa_drake.simulation import LOGGED_PORTS, run_episode
+from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
 from pgoa_drake.world import World
 
 QUIET = SonarConfig(noise_std_per_m=0.0)
@@ -190,3 +197,109 @@ def test_same_seed_and_ping_same_ranges_different_seeds_differ():
     # Each fault has its own stream: dropout and clutter draws of one ping differ.
     d = sonar.FaultDraws(3, cfg).ping(7)
     assert not np.array_equal(d.dropout, d.clutter) and not np.array_equal(d.clutter, d.clutter_range)
+
+
+def _pinged(system, ctx, t):
+    """The system's outputs after its periodic ping at time `t`."""
+    ctx.SetTime(t)
+    update = system.EvalUniquePeriodicDiscreteUpdate(ctx)
+    for i in range(ctx.num_discrete_state_groups()):
+        ctx.SetDiscreteState(i, update.get_vector(i).CopyToVector())
+    return (system.GetOutputPort("ranges").Eval(ctx).copy(),
+            SonarFaults(system.GetOutputPort("sonar_faults").Eval(ctx).copy()))
+
+
+def test_system_default_config_is_the_old_formula():
+    system = ForwardLookingSonar(WALL, SonarConfig(), seed=5)
+    ctx = system.CreateDefaultContext()
+    system.GetInputPort("state").FixValue(ctx, [0.0, 0.0, 0.0, 3.5])
+    assert SonarFaults(system.GetOutputPort("sonar_faults").Eval(ctx)).ping == -1   # no ping yet
+    off, noise = sonar.beam_offsets(SonarConfig()), sonar.NoiseTable(5, 80)
+    for k in (0, 1, 42):
+        ranges, faults = _pinged(system, ctx, k * 0.1)
+        assert np.array_equal(ranges, old_scan(WALL, POSE, SonarConfig(), off, noise.row(k)))
+        assert faults.ping == k and faults.lost == faults.dropped == faults.clutter == faults.biased_out == 0
+
+
+def test_system_outputs_the_faults_of_each_ping():
+    cfg = dc.replace(SonarConfig(), dropout_prob=0.3, clutter_rate=0.2, ping_loss_prob=0.3)
+    system = ForwardLookingSonar(WALL, cfg, seed=8)
+    ctx = system.CreateDefaultContext()
+    system.GetInputPort("state").FixValue(ctx, [0.0, 0.0, 0.0, 3.5])
+    off, noise, draws = sonar.beam_offsets(cfg), sonar.NoiseTable(8, 80), sonar.FaultDraws(8, cfg)
+    seen_lost = seen_kept = False
+    for k in range(20):
+        ranges, faults = _pinged(system, ctx, k * cfg.ping_period)
+        expected, counts = sonar.scan_ping(WALL, POSE, cfg, off, noise.row(k), draws.ping(k))
+        assert np.array_equal(ranges, expected)
+        assert faults.ping == k and [faults.lost, faults.dropped, faults.clutter, faults.biased_out] == list(counts)
+        seen_lost |= faults.lost == 1
+        seen_kept |= faults.lost == 0 and faults.dropped > 0 and faults.clutter > 0
+    assert seen_lost and seen_kept
+
+
+def test_simulator_steps_hold_the_ping_and_its_faults():
+    cfg = dc.replace(SonarConfig(ping_period=0.5), dropout_prob=0.5)
+    system = ForwardLookingSonar(WALL, cfg, seed=1)
+    simulator = Simulator(system)
+    ctx = simulator.get_mutable_context()
+    system.GetInputPort("state").FixValue(ctx, [0.0, 0.0, 0.0, 3.5])
+    simulator.AdvanceTo(1.2)                                    # pings at 0, 0.5, 1.0
+    faults = SonarFaults(system.GetOutputPort("sonar_faults").Eval(ctx))
+    ranges = system.GetOutputPort("ranges").Eval(ctx)
+    assert faults.ping == 2
+    assert faults.dropped == 80 - np.count_nonzero(ranges) and 20 < faults.dropped < 60
+
+
+FAULTS = {"noise_std_abs": "2.0", "dropout_prob": "0.05", "ping_loss_prob": "0.05", "clutter_rate": "0.01",
+          "range_bias": "1.0"}
+
+
+def scenario_text(**sonar_fields):
+    """A short scenario with a box ahead and the sonar faults FAULTS, updated by `sonar_fields`."""
+    fields = {**FAULTS, **sonar_fields}
+    return f"""\
+name: faulty sonar
+seed: 4
+duration: 20.0
+start: {{position: [180.0, 180.0], psi_deg: 45.0}}
+mission:
+  - {{position: [1800.0, 1800.0]}}
+obstacles:
+  - !PolygonObstacle {{vertices: [[220, 200], [260, 200], [260, 300], [220, 300]]}}
+sonar: {{{", ".join(f"{k}: {v}" for k, v in fields.items())}}}
+"""
+
+
+def test_episode_logs_the_faults_and_default_logs_none(tmp_path):
+    path = tmp_path / "faulty.yaml"
+    path.write_text(scenario_text())
+    scenario = load_scenario(path)
+    assert scenario.sonar.dropout_prob == 0.05 and scenario.sonar.range_bias == 1.0
+    ep = run_episode(scenario, duration=20.0)
+    assert "sonar_faults" in LOGGED_PORTS
+    f = log_view(SonarFaults, ep.log, "sonar_faults")
+    assert f.ping[0] == -1 and f.ping[-1] == pytest.approx(199.0)
+    assert f.lost.sum() > 0 and f.dropped.sum() > 0 and f.clutter.sum() > 0
+    assert not ep.log["ranges"][f.lost == 1].any()
+    clean = run_episode(dc.replace(scenario, sonar=SonarConfig()), duration=5.0)
+    assert not clean.log["sonar_faults"][:, 1:].any()
+
+
+def test_cli_runs_a_scenario_with_sonar_faults(tmp_path, capsys):
+    path = tmp_path / "faulty.yaml"
+    path.write_text(scenario_text())
+    assert main(["run", str(path), "--duration", "20"]) == 0
+    assert "Traceback" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("field, value, fragment", [
+    ("dropout_prob", "1.5", "must be >= 0 and <= 1"), ("clutter_rate", "-0.1", "must be >= 0 and <= 1"),
+    ("ping_loss_prob", "abc", "expected a number"), ("noise_std_abs", "-2.0", "must be >= 0 and <= 100 m"),
+    ("range_bias", "500.0", "must be >= -100 and <= 100 m")])
+def test_bad_fault_values_refused_in_one_line(field, value, fragment, tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text(scenario_text(**{field: value}))
+    assert main(["run", str(path), "--duration", "20"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: sonar.{field}:") and fragment in lines[0], lines
