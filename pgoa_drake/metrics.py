@@ -99,6 +99,19 @@ def percentile(values: np.ndarray, q: float) -> float:
     return float(np.percentile(values, q)) if len(values) else 0.0
 
 
+def sonar_fault_totals(faults: np.ndarray) -> dict:
+    """Totals over the pings of a logged ``sonar_faults`` array (N, 5) (rows [ping, lost,
+    dropped, clutter, biased_out], :data:`pgoa_drake.sonar.FAULT_FIELDS`): each ping counted
+    once however often the log sampled it, rows before the first ping (-1) left out. A
+    ping held between two samples that fell on other pings is not in the log at all."""
+    faults = np.asarray(faults, dtype=float).reshape(-1, 5)
+    faults = faults[faults[:, 0] >= 0]
+    _, first = np.unique(faults[:, 0], return_index=True)
+    sums = faults[first, 1:].sum(axis=0)
+    return {"pings": int(first.size), "lost": int(sums[0]), "dropped": int(sums[1]),
+            "clutter": int(sums[2]), "biased_out": int(sums[3])}
+
+
 def episode_metrics(t: np.ndarray, state: np.ndarray, clearance: np.ndarray,
                     plan_ms: np.ndarray, *, outcome: str, safety_distance: float,
                     wall_s: float) -> dict:

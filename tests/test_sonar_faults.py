@@ -3,14 +3,17 @@ determinism and the default left bit-identical, through the pure functions, the 
 context, a simulated episode and the command line."""
 
 import dataclasses as dc
+import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from shapely.geometry import box
 
-from pgoa_drake import sonar
+from pgoa_drake import metrics, sonar
 from pgoa_drake.cli import main
 from pgoa_drake.config import SonarConfig
 from pgoa_drake.scenario import load_scenario
@@ -282,15 +285,32 @@ def test_episode_logs_the_faults_and_default_logs_none(tmp_path):
     assert f.ping[0] == -1 and f.ping[-1] == pytest.approx(199.0)
     assert f.lost.sum() > 0 and f.dropped.sum() > 0 and f.clutter.sum() > 0
     assert not ep.log["ranges"][f.lost == 1].any()
+    totals = metrics.sonar_fault_totals(ep.log["sonar_faults"])
+    assert totals["pings"] == 200 and totals["lost"] == f.lost.sum()     # dt = ping period: one row a ping
     clean = run_episode(dc.replace(scenario, sonar=SonarConfig()), duration=5.0)
     assert not clean.log["sonar_faults"][:, 1:].any()
 
 
-def test_cli_runs_a_scenario_with_sonar_faults(tmp_path, capsys):
+def test_fault_totals_count_each_ping_once():
+    log = np.array([[-1, 0, 0, 0, 0], [0, 0, 2, 1, 0], [0, 0, 2, 1, 0], [1, 1, 0, 0, 0],
+                    [1, 1, 0, 0, 0], [2, 0, 3, 0, 1]], dtype=float)     # sampled twice a ping
+    assert metrics.sonar_fault_totals(log) == {"pings": 3, "lost": 1, "dropped": 5, "clutter": 1,
+                                               "biased_out": 1}
+    assert metrics.sonar_fault_totals(log[:1])["pings"] == 0
+
+
+def test_pgoa_run_a_scenario_with_sonar_faults_reproducibly(tmp_path):
+    """The real command, twice: exit 0 and the same trajectory metrics (the faults are seeded)."""
     path = tmp_path / "faulty.yaml"
     path.write_text(scenario_text())
-    assert main(["run", str(path), "--duration", "20"]) == 0
-    assert "Traceback" not in capsys.readouterr().err
+    runs = []
+    for _ in range(2):
+        p = subprocess.run([sys.executable, "-m", "pgoa_drake.cli", "run", str(path), "--duration", "20",
+                            "--json"], capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+        runs.append(json.loads(p.stdout))
+    keys = ("path_length_m", "min_clearance_m", "time_in_danger_frac", "aol_rad_per_m", "replans")
+    assert [runs[0][k] for k in keys] == [runs[1][k] for k in keys]
 
 
 @pytest.mark.parametrize("field, value, fragment", [
