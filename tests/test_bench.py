@@ -5,6 +5,7 @@ summary statistics on a hand-made table, and the seeded vortex variants."""
 import contextlib
 import csv
 import functools
+import json
 import math
 import os
 import signal
@@ -339,6 +340,10 @@ def test_scheduler_without_dask_is_one_line_error(monkeypatch, capsys, tmp_path)
     (["--seeds", "1-10000000000"], "--seeds: more than 100,000 seeds"),
     (["--seeds", "9223372036854775808"], "--seeds: must be an integer >= 0 and <= 2**63 - 1"),
     (["--seeds", "-3"], "--seeds"),
+    (["--faults", "sonar.clutter_rate=2"], "--faults: sonar.clutter_rate: must be >= 0 and <= 1"),
+    (["--faults", "sonar.nope=1"], "--faults: sonar has no field 'nope'"),
+    (["--faults", "auv.max_speed=1"], "--faults: expected SECTION.FIELD=VALUE"),
+    (["--faults", "sonar.dropout_prob=lots"], "--faults: sonar.dropout_prob: expected a number"),
     (["--workers", "0"], "--workers"),
     (["--episodes-per-worker", "0"], "--episodes-per-worker: must be >= 1"),
     (["--duration", "-1"], "--duration"),
@@ -382,6 +387,18 @@ def test_bench_and_run_take_the_same_seeds():
 
     assert bench.parse_seeds(f"{MAX_SEED - 1}-{MAX_SEED}") == [MAX_SEED - 1, MAX_SEED]
     assert bench.parse_seeds("0") == [0]
+
+
+def test_faults_are_set_in_every_episode_and_recorded(tmp_path, capsys):
+    faults = bench.parse_faults("sonar.clutter_rate=0.01, sonar.dropout_prob=0.05,navigation.drift_fraction=0.005")
+    assert faults == {"sonar": {"clutter_rate": 0.01, "dropout_prob": 0.05}, "navigation": {"drift_fraction": 0.005}}
+    job = bench.make_jobs(["u_trap"], ["pgoa"], [3], None)[0]
+    scenario = bench.faulted_job_scenario(faults, job)
+    assert (scenario.sonar.clutter_rate, scenario.sonar.dropout_prob, scenario.navigation.drift_fraction) == \
+        (0.01, 0.05, 0.005)
+    assert scenario.obstacles == bench.episode_scenario("u_trap", 3, "pgoa").obstacles
+    assert main(["bench", *TINY, "--faults", "sonar.ping_loss_prob=0.5", "--out", str(tmp_path)]) == 0
+    assert json.loads((tmp_path / "faults.json").read_text()) == {"sonar": {"ping_loss_prob": 0.5}}
 
 
 def test_parse_seeds():

@@ -35,6 +35,8 @@ The modules: :mod:`~pgoa_drake.bench.jobs` (kinds, options, jobs, each episode's
 from __future__ import annotations
 
 import csv
+import functools
+import json
 import os
 import sys
 from collections.abc import Callable
@@ -43,6 +45,7 @@ from pathlib import Path
 from pgoa_drake.bench.episode import (
     EpisodeWallTimeout,
     _wall_limit,
+    faulted_job_scenario,
     resident_mb,
     run_job,
 )
@@ -53,6 +56,7 @@ from pgoa_drake.bench.jobs import (
     all_kinds,
     episode_scenario,
     make_jobs,
+    parse_faults,
     parse_list,
     parse_seeds,
     scenarios_dir,
@@ -187,11 +191,14 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               scenarios: str | Path | None = None, progress: bool = True,
               wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False,
               episodes_per_worker: int = EPISODES_PER_WORKER,
-              runner: Callable[[tuple], dict] = run_job) -> list[dict]:
+              runner: Callable[[tuple], dict] = run_job, faults: dict | None = None) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
-    (run it with the same options)."""
+    (run it with the same options). `faults` (:func:`parse_faults`) are set in every
+    episode's scenario, and written to `out`/faults.json."""
+    if faults:
+        runner = functools.partial(runner, scenario_of=functools.partial(faulted_job_scenario, faults))
     if episodes_per_worker < 1:
         raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     progress = sys.stderr if progress else None
@@ -225,5 +232,7 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
             raise
     rows.sort(key=episode_key)
     write_outputs(out, rows)
+    if faults:
+        (out / "faults.json").write_text(json.dumps(faults, indent=1, sort_keys=True) + "\n")
     (out / JOURNAL).unlink()
     return rows

@@ -9,7 +9,7 @@ import sys
 import threading
 from typing import Callable
 
-from pgoa_drake.bench.jobs import episode_scenario
+from pgoa_drake.bench.jobs import episode_scenario, with_faults
 from pgoa_drake.bench.tables import COLUMNS, METRIC_COLUMNS
 
 
@@ -45,6 +45,11 @@ def job_scenario(job: tuple):
     """The scenario of a (kind, planner, seed, path, text, duration, wall_limit_s) job."""
     kind, planner, seed, path, text, duration, _ = job
     return episode_scenario(kind, seed, planner, path=path, text=text, duration=duration)
+
+
+def faulted_job_scenario(faults: dict, job: tuple):
+    """:func:`job_scenario` with the ``--faults`` fields set (:func:`~pgoa_drake.bench.jobs.with_faults`)."""
+    return with_faults(job_scenario(job), faults)
 
 
 def run_job(job: tuple, scenario_of: Callable[[tuple], object] = job_scenario) -> dict:

@@ -63,6 +63,54 @@ def parse_seeds(text: str) -> list[int]:
     return sorted(seeds)
 
 
+FAULT_SECTIONS = ("sonar", "navigation")
+"""The scenario sections ``--faults`` may set fields of."""
+
+
+def parse_faults(text: str | None) -> dict[str, dict[str, float]]:
+    """'sonar.clutter_rate=0.01,navigation.drift_fraction=0.005' -> {section: {field: value}},
+    checked on a default scenario against the fields' bounds (BenchError, one line)."""
+    if not text:
+        return {}
+    import dataclasses as dc
+
+    from pgoa_drake.scenario import Scenario, ScenarioError, validate_scenario
+
+    faults: dict[str, dict[str, float]] = {}
+    base = Scenario()
+    for item in text.split(","):
+        key, eq, value = item.strip().partition("=")
+        section, dot, name = key.partition(".")
+        if not (eq and dot) or section not in FAULT_SECTIONS:
+            raise BenchError(f"--faults: expected SECTION.FIELD=VALUE with SECTION one of "
+                             f"{', '.join(FAULT_SECTIONS)}, got '{item.strip()}'")
+        if name not in {f.name for f in dc.fields(getattr(base, section))}:
+            raise BenchError(f"--faults: {section} has no field '{name}'")
+        try:
+            faults.setdefault(section, {})[name] = float(value)
+        except ValueError:
+            raise BenchError(f"--faults: {key}: expected a number, got '{value}'") from None
+    try:
+        validate_scenario(with_faults(Scenario(mission=_one_waypoint()), faults))
+    except ScenarioError as e:
+        raise BenchError(f"--faults: {e.field}: {e.message}") from None
+    return faults
+
+
+def _one_waypoint():
+    from pgoa_drake.scenario import Waypoint
+
+    return [Waypoint()]
+
+
+def with_faults(scenario, faults: dict[str, dict[str, float]]):
+    """`scenario` with the fields of :func:`parse_faults`'s result set."""
+    import dataclasses as dc
+
+    return dc.replace(scenario, **{section: dc.replace(getattr(scenario, section), **fields)
+                                   for section, fields in faults.items()})
+
+
 def parse_list(text: str, known: Iterable[str], option: str) -> list[str]:
     """'a,b' -> ['a', 'b'], each checked against `known` (order kept, duplicates dropped)."""
     known = list(known)
