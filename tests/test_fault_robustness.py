@@ -39,14 +39,14 @@ def _modes(scenario: Scenario, world: World, pings: int, ranges_of=None) -> set:
 
 
 def test_a_20_percent_dropout_on_a_wall_opens_no_gap_it_would_take():
-    """A wall 60 m ahead across the whole fan, 20 % of its returns dropped: the scan breaks it
-    into 3-16 pieces, but over 300 pings PGOA never takes a gap between them nor cruises on."""
+    """A wall 60 m ahead across the whole fan, 20 % of its returns dropped, which breaks it
+    into pieces: over 300 pings PGOA never takes a gap between them nor cruises on."""
     modes = _modes(_scenario(dropout_prob=0.2), World([box(60.0, -400.0, 70.0, 400.0)]), 300)
     assert not modes & {Mode.GAP, Mode.CRUISE}
 
 
 @pytest.mark.xfail(strict=True, reason="not yet: a lone return is an obstacle (no confirmation over pings); "
-                   "with 1.25 % clutter in open water PGOA leaves CRUISE on about half the scans")
+                   "1 % clutter defeats PGOA in the fault sweep (docs/results.md)")
 def test_a_single_spurious_return_makes_no_obstacle():
     def one_echo(ranges):
         out = np.zeros_like(ranges)

@@ -74,10 +74,10 @@ def parse_faults(text: str | None) -> dict[str, dict[str, float]]:
         return {}
     import dataclasses as dc
 
-    from pgoa_drake.scenario import Scenario, ScenarioError, validate_scenario
+    from pgoa_drake.scenario import Scenario, ScenarioError, Waypoint, validate_scenario
 
+    base = Scenario(mission=[Waypoint()])
     faults: dict[str, dict[str, float]] = {}
-    base = Scenario()
     for item in text.split(","):
         key, eq, value = item.strip().partition("=")
         section, dot, name = key.partition(".")
@@ -91,16 +91,10 @@ def parse_faults(text: str | None) -> dict[str, dict[str, float]]:
         except ValueError:
             raise BenchError(f"--faults: {key}: expected a number, got '{value}'") from None
     try:
-        validate_scenario(with_faults(Scenario(mission=_one_waypoint()), faults))
+        validate_scenario(with_faults(base, faults))
     except ScenarioError as e:
         raise BenchError(f"--faults: {e.field}: {e.message}") from None
     return faults
-
-
-def _one_waypoint():
-    from pgoa_drake.scenario import Waypoint
-
-    return [Waypoint()]
 
 
 def with_faults(scenario, faults: dict[str, dict[str, float]]):

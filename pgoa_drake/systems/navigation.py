@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from pgoa_drake import navigation
@@ -55,4 +54,4 @@ class NavigationEstimate(LeafSystem):
 
     def _calc_ping_estimate(self, context, output):
         output.SetFromVector(navigation.estimated(self._ping_state.Eval(context),
-                                                  np.asarray(context.get_discrete_state(self._ping_error).get_value())))
+                                                  context.get_discrete_state(self._ping_error).get_value()))

@@ -20,6 +20,7 @@ At each replan:
 """
 
 import dataclasses as dc
+import functools
 import math
 from typing import ClassVar
 
@@ -246,9 +247,9 @@ class Scene:
     def pos(self) -> np.ndarray:
         return self.pose[:2]
 
-    @property
+    @functools.cached_property
     def nearest(self) -> float:
-        """Distance to the nearest of `near` [m] (inf with none)."""
+        """Distance to the nearest of `near` [m] (inf with none); computed once a replan."""
         return float(np.min(np.hypot(*(self.near - self.pos).T))) if len(self.near) else math.inf
 
 
@@ -256,14 +257,7 @@ class PgoaPlanner:
     needs_perception = True
 
     def __init__(self, config: PgoaPlannerConfig, scenario):
-        if config.solver not in program.SOLVERS:
-            raise ValueError(f"planner.solver: must be one of {', '.join(program.SOLVERS)}, got '{config.solver}'")
-        if config.emergency_rank not in EMERGENCY_RANKS:
-            raise ValueError(f"planner.emergency_rank: must be one of {', '.join(EMERGENCY_RANKS)}, "
-                             f"got '{config.emergency_rank}'")
-        if config.trap_strategy not in TRAP_STRATEGIES:
-            raise ValueError(f"planner.trap_strategy: must be one of {', '.join(TRAP_STRATEGIES)}, "
-                             f"got '{config.trap_strategy}'")
+        lim.check_fields(config, "planner")   # a config built in code, not loaded: the same bounds
         self.config = config
         self.ctx = PlannerContext.of(scenario)
         self.bounds = tuple(scenario.world.bounds)
