@@ -61,7 +61,7 @@ class NoiseTable:
     Rows are drawn in blocks of `block` pings from a counter-based Philox stream keyed by
     (seed, stream): the seed in the key's low 64 bits, the stream id in its high ones
     (stream 0, the Eq 6 noise, is keyed by the seed alone, as before the faults), the
-    block index as the counter. A ping's draws do not depend on how many pings came before
+    block index in the counter's third 64-bit word, so blocks never overlap. A ping's draws do not depend on how many pings came before
     it in this process (bit-for-bit reproducible, restartable), at ~0.1 us a ping instead
     of the ~100 us of building a generator per ping.
     """
@@ -79,7 +79,9 @@ class NoiseTable:
     def row(self, ping: int) -> np.ndarray:
         index, offset = divmod(int(ping), self.block)
         if index != self._index:
-            bitgen = np.random.Philox(key=self.seed | (self.stream << 64), counter=index)
+            # The block index goes in the counter's third word: Philox increments the low
+            # word as it draws, so counter=index would start block k+1 one step into block k.
+            bitgen = np.random.Philox(key=self.seed | (self.stream << 64), counter=index << 128)
             gen = np.random.Generator(bitgen)
             shape = (self.block, self.n_beams)
             self._rows = gen.random(shape) if self.uniform else gen.standard_normal(shape)

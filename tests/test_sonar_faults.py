@@ -67,10 +67,20 @@ def test_default_config_is_the_old_formula_bit_for_bit():
     assert draws.ping(0) == sonar.PingDraws()            # no fault draws when every fault is off
 
 
-def test_stream_zero_is_the_old_noise():
-    """The Eq 6 stream is still Philox keyed by the seed alone, block index as counter."""
-    old = np.random.Generator(np.random.Philox(key=9, counter=2)).standard_normal((1024, 80))
+def test_stream_zero_is_philox_keyed_by_the_seed_with_the_block_in_the_third_word():
+    """The Eq 6 stream is Philox keyed by the seed alone; block k starts at counter k << 128."""
+    old = np.random.Generator(np.random.Philox(key=9, counter=2 << 128)).standard_normal((1024, 80))
     assert np.array_equal(sonar.NoiseTable(9, 80).row(2 * 1024 + 17), old[17])
+
+
+def test_consecutive_blocks_share_no_draws():
+    """With the block index as the counter itself, block k + 1 was block k shifted by one
+    Philox step (4 draws): the noise and every fault repeated every 1024 pings, four beams
+    over. No draw of block 1 may equal one of block 0."""
+    table = sonar.NoiseTable(3, 80, uniform=True)
+    first = np.stack([table.row(k).copy() for k in range(1024)])
+    second = np.stack([table.row(1024 + k).copy() for k in range(1024)])
+    assert not np.isin(second, first).any()
 
 
 def test_dropout_rate_within_binomial_bounds():
