@@ -156,11 +156,27 @@ class PerceptionConfig:
     """Points sampled on each obstacle's Bezier boundary (Sec 3.4: 80)."""
     mu: float = 0.2
     """Slope [1/m] of the tanh relaxation of the zone weight (Eq 29)."""
+    confirm_pings: int = 3
+    """A return is an obstacle only once seen in this many consecutive pings with returns
+    (:mod:`pgoa_drake.perception.confirmation`; beyond the paper, against sonar clutter).
+    1 keeps every return at once, the paper's behaviour; each extra ping delays a new
+    obstacle by one ``ping_period``."""
+    confirm_distance: float = 6.0
+    """How far [m] a return may lie from the previous ping's returns and still confirm, at
+    zero range (range noise, the AUV's motion over a ping)."""
+    confirm_range_fraction: float = 0.03
+    """Added to ``confirm_distance`` per metre of range [m/m] (heading error and beam
+    spacing grow with range: 0.03 is 1.7 deg)."""
+    confirm_beams: int = 2
+    """A return confirms only from the previous ping's returns within this many beams of
+    its own (the AUV turns at most about half a beam per ping)."""
 
     BOUNDS: ClassVar[dict] = {
         "lambda_t": lim.positive(100.0), "l_s": lim.DISTANCE, "l_d": lim.DISTANCE,
         "safety_distance": lim.positive(1000.0, "m"), "n_boundary": lim.count(2, 1000),
-        "mu": lim.positive(100.0, "1/m")}
+        "mu": lim.positive(100.0, "1/m"), "confirm_pings": lim.count(1, 10),
+        "confirm_distance": lim.MARGIN, "confirm_range_fraction": lim.at_least(0.0, 1.0),
+        "confirm_beams": lim.count(0, 1000)}
     """Field bounds (:mod:`pgoa_drake.limits`); :meth:`check` orders the distances."""
 
     def check(self, sonar: SonarConfig) -> None:

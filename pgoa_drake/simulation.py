@@ -2,7 +2,7 @@
 
 ::
 
-    AuvPlant -state-> ForwardLookingSonar -ranges, ping_state-> ObstacleClassifier -perception-> planner
+    AuvPlant -state-> ForwardLookingSonar -ranges, ping_state-> [ReturnConfirmation ->] ObstacleClassifier -perception-> planner
        ^                   MissionManager -target-> planner -guidance-> LosGuidance --+
        +------------------------- heading_rate_cmd, speed_cmd -----------------------+
 
@@ -32,6 +32,7 @@ from pgoa_drake.systems.navigation import NavigationEstimate
 from pgoa_drake.systems.los_guidance import LosGuidance
 from pgoa_drake.systems.mission_manager import MissionManager
 from pgoa_drake.systems.obstacle_classifier import ObstacleClassifier
+from pgoa_drake.systems.return_confirmation import ReturnConfirmation
 from pgoa_drake.systems.planner_system import PlannerSystem
 from pgoa_drake.world import World
 
@@ -114,8 +115,15 @@ def build_diagram(scenario: Scenario, world: World | None = None,
         systems["navigation"] = nav
     builder.Connect(state, mission.GetInputPort("state"))
     builder.Connect(sonar.GetOutputPort("ranges"), mission.GetInputPort("ranges"))
+    ranges = sonar.GetOutputPort("ranges")
+    if scenario.perception.confirm_pings > 1:
+        confirm = builder.AddNamedSystem("confirmation", ReturnConfirmation(sonar_cfg, scenario.perception))
+        builder.Connect(ranges, confirm.GetInputPort("ranges"))
+        builder.Connect(ping_pose, confirm.GetInputPort("ping_state"))
+        ranges, ping_pose = confirm.GetOutputPort("ranges"), confirm.GetOutputPort("ping_state")
+        systems["confirmation"] = confirm
     builder.Connect(ping_pose, classifier.GetInputPort("state"))
-    builder.Connect(sonar.GetOutputPort("ranges"), classifier.GetInputPort("ranges"))
+    builder.Connect(ranges, classifier.GetInputPort("ranges"))
     builder.Connect(classifier.GetOutputPort("perception"), planner.GetInputPort("perception"))
     if planner.HasInputPort("nearest_return"):
         builder.Connect(classifier.GetOutputPort("nearest_return"), planner.GetInputPort("nearest_return"))
@@ -131,6 +139,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     logged = dict(LOGGED_PORTS)
     if "navigation" in systems:
         logged["navigation_estimate"] = ("navigation", "estimate")
+    if "confirmation" in systems:
+        logged["returns_rejected"] = ("confirmation", "returns_rejected")
     loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, auv_cfg.dt)
                for name, (sys, port) in logged.items()}
     slow = planner_system.replan_period if isinstance(planner_system, PlannerSystem) else \

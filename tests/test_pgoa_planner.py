@@ -19,6 +19,7 @@ from pgoa_drake.planners.pgoa.memory import Progress, TrapState
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import Fallback, PgoaPlannerConfig
 from pgoa_drake.scenario import Scenario, WorldConfig, load_scenario
+from pgoa_drake.scenario_families import head_on
 from pgoa_drake.signals import MissionStatus, PlannerDiagnostics
 from pgoa_drake.simulation import run_episode
 from pgoa_drake.systems.planner_system import PlannerSystem
@@ -358,10 +359,11 @@ def test_an_unknown_emergency_rank_is_refused():
         make_planner(PgoaPlannerConfig(emergency_rank="bold"), SCENARIO)
 
 
-def _head_on(obstacle: str, config: PgoaPlannerConfig):
-    from pgoa_drake.scenario_families import head_on
-
-    ep = run_episode(dc.replace(head_on(obstacle), planner=config))
+def _head_on(obstacle: str, config: PgoaPlannerConfig, confirm_pings: int | None = None):
+    scenario = dc.replace(head_on(obstacle), planner=config)
+    if confirm_pings is not None:
+        scenario = dc.replace(scenario, perception=dc.replace(scenario.perception, confirm_pings=confirm_pings))
+    ep = run_episode(scenario)
     turning = np.flatnonzero(np.abs(ep.log["heading_rate_cmd"][:, 0]) > 0.02)
     return ep.metrics["min_clearance_m"], float(ep.log["t"][turning[0]])
 
@@ -369,11 +371,16 @@ def _head_on(obstacle: str, config: PgoaPlannerConfig):
 @pytest.mark.parametrize("obstacle", ["wall", "block"])
 def test_head_on_at_cruise_speed_first_seen_40_m_ahead(obstacle):
     """A full turn at R_turn = 25 m reaches 25 m forward, so 15 m is possible from 40 m: the
-    emergency reaction turns at the first ping that shows it (0.1 s; the first replan, at
-    0 s, precedes any ping) at the full rate of the cruise speed, and passes at >= 12 m. The
-    paper's behaviour (a replan every second, the avoidance speed's rate bound) comes closer."""
+    emergency reaction turns at the first ping after the obstacle is confirmed (seen in 3
+    pings: 0.2 s; then 0.1 s to the next check, and the first replan, at 0 s, precedes any
+    ping) at the full rate of the cruise speed, and passes at >= 12 m. Without the
+    confirmation it turns 0.2 s sooner. The paper's behaviour (a replan every second, the
+    avoidance speed's rate bound) comes closer."""
+    period = head_on(obstacle).sonar.ping_period
     clearance, first_turn = _head_on(obstacle, PgoaPlannerConfig())
-    assert clearance >= 12.0 and first_turn <= 0.3
+    assert clearance >= 12.0 and first_turn <= 0.3 + 2 * period + 1e-9
+    unconfirmed, unconfirmed_first_turn = _head_on(obstacle, PgoaPlannerConfig(), confirm_pings=1)
+    assert unconfirmed >= 12.0 and unconfirmed_first_turn <= 0.3
     paper_clearance, paper_first_turn = _head_on(obstacle, PgoaPlannerConfig(emergency_reaction=False))
     assert paper_clearance < clearance and paper_first_turn > 1.0
 

@@ -86,7 +86,26 @@ def test_logs_cover_every_port_at_dt():
 def test_diagram_has_named_systems():
     built = build_diagram(resolve_scenario(load_scenario("scenarios/paper_vortex.yaml")))
     names = {built.diagram.GetSubsystemByName(n).get_name() for n in built.systems}
-    assert names == {"auv", "sonar", "mission", "classifier", "planner", "los_guidance"}
+    assert names == {"auv", "sonar", "confirmation", "mission", "classifier", "planner", "los_guidance"}
+
+
+def test_confirmation_off_leaves_the_sonar_wired_to_the_classifier():
+    scenario = resolve_scenario(load_scenario("scenarios/paper_vortex.yaml"))
+    scenario = dc.replace(scenario, perception=dc.replace(scenario.perception, confirm_pings=1))
+    built = build_diagram(scenario)
+    assert "confirmation" not in built.systems and "returns_rejected" not in built.logged
+
+
+def test_clutter_is_confirmed_away_and_counted(tmp_path):
+    """Open water with 1 % clutter for 60 s: about 0.8 spurious returns a ping reach the
+    confirmation, it rejects them (logged), and the classifier never sees an obstacle."""
+    scenario = resolve_scenario(load_scenario("scenarios/paper_simple_convex.yaml"))
+    scenario = dc.replace(scenario, obstacles=[], duration=60.0,
+                          sonar=dc.replace(scenario.sonar, clutter_rate=0.01))
+    ep = run_episode(scenario)
+    rejected = ep.log["returns_rejected"][:, 0]
+    assert rejected.sum() > 0.5 * 0.8 * 600               # logged every step, a ping each
+    assert ep.log["perception_summary"][:, 0].max() == 0
 
 
 def test_perception_summary_is_logged_once_per_replan():

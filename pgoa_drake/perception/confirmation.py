@@ -1,0 +1,98 @@
+"""Confirmation of sonar returns over consecutive pings (beyond the paper; issue 12).
+
+The paper takes every return as an obstacle. A spurious return (clutter: an echo from the
+water column, a fish, multipath) is a lone echo at a random range that does not come back
+in the next ping; a surface returns ping after ping from nearly the same place. So a
+return is kept only if each of the previous ``confirm_pings - 1`` pings that returned
+anything had a return near the same world point. "Near" is measured to the polyline
+through that ping's returns, not to its points alone, so a wall seen at a grazing angle,
+whose hit points lie far apart along it, and a wall with a dropped beam confirm
+themselves: returning beams at most two apart (one dropped beam between) are linked when
+their points are closer than the grouping distance d_b (Eq 8) per beam they span; and
+only pieces within a few beams of the return count. A ping
+with no return at all carries no evidence (a lost ping, or open water) and is not kept.
+
+``confirm_pings = 1`` keeps every return, the paper's behaviour.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MAX_LINK_SPAN = 2
+"""Returns at most this many beams apart are joined: a wall with one beam dropped between
+them still confirms along its length, while lone spurious returns across the fan are not
+joined into a web that would confirm anything near it."""
+
+
+def tolerances(ranges: np.ndarray, distance: float, range_fraction: float) -> np.ndarray:
+    """How far [m] a return may lie from the previous ping's returns and still be the same
+    surface: ``distance + range_fraction * range`` (noise, motion and heading error)."""
+    return distance + range_fraction * np.asarray(ranges, float)
+
+
+def return_polyline(points: np.ndarray, d_b: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pieces of the polyline through one ping's returns: ends A, B (s, 2) and the
+    beams (s, 2) of their ends.
+
+    ``points`` (n_beams, 2), NaN rows where a beam has no return. Every return is a piece
+    of zero length; consecutive returning beams i < j are joined when j - i <=
+    MAX_LINK_SPAN and their points are closer than ``d_b * (j - i)``.
+    """
+    beams = np.flatnonzero(~np.isnan(points[:, 0]))
+    p = points[beams]
+    gap = np.hypot(*(p[1:] - p[:-1]).T)
+    span = np.diff(beams)
+    linked = (span <= MAX_LINK_SPAN) & (gap < d_b * span)
+    a = np.concatenate([p, p[:-1][linked]])
+    b = np.concatenate([p, p[1:][linked]])
+    ends = np.concatenate([np.stack([beams, beams], axis=1),
+                           np.stack([beams[:-1][linked], beams[1:][linked]], axis=1)])
+    return a, b, ends
+
+
+def distances_to_polyline(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n, s) distance of each of `points` (n, 2) to each piece a[k]-b[k]."""
+    ab = b - a                                                   # (s, 2)
+    length2 = np.maximum((ab * ab).sum(axis=1), 1e-12)
+    ap = points[:, None, :] - a[None, :, :]                      # (n, s, 2)
+    s = np.clip((ap * ab).sum(axis=2) / length2, 0.0, 1.0)
+    foot = a[None, :, :] + s[..., None] * ab[None, :, :]
+    return np.sqrt(((points[:, None, :] - foot) ** 2).sum(axis=2))
+
+
+def confirmed(points: np.ndarray, ranges: np.ndarray, history: np.ndarray, d_b: float,
+              distance: float, range_fraction: float, beam_window: int) -> np.ndarray:
+    """(n_beams,) bool: the beams whose return is confirmed by every ping of `history`.
+
+    ``points`` (n_beams, 2) world points of this ping (NaN: no return), ``ranges`` their
+    ranges, ``history`` (k, n_beams, 2) the world points of the previous k pings with any
+    return. A return of beam i confirms from a piece whose beams span [j0, j1] only if
+    j0 - beam_window <= i <= j1 + beam_window: near the sonar, where beams are dense, the
+    distance alone would let a spurious return confirm from any other nearby. With k = 0
+    every return is confirmed.
+    """
+    keep = ~np.isnan(points[:, 0])
+    if not keep.any():
+        return keep
+    beams = np.flatnonzero(keep)
+    tol = tolerances(ranges[beams], distance, range_fraction)
+    ok = np.ones(len(beams), bool)
+    for previous in history:
+        if not np.isfinite(previous).any():         # not yet filled: nothing confirms
+            return np.zeros_like(keep)
+        a, b, ends = return_polyline(previous, d_b)
+        near = (beams[:, None] >= ends[None, :, 0] - beam_window) & (beams[:, None] <= ends[None, :, 1] + beam_window)
+        d = np.where(near, distances_to_polyline(points[beams], a, b), np.inf)
+        ok &= d.min(axis=1) <= tol
+    out = np.zeros_like(keep)
+    out[beams[ok]] = True
+    return out
+
+
+def pushed(history: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The history (k, n_beams, 2) with `points` as its newest ping (index 0), unless the
+    ping returned nothing, which carries no evidence."""
+    if not len(history) or np.isnan(points[:, 0]).all():
+        return history
+    return np.concatenate([points[None], history[:-1]])
