@@ -11,8 +11,8 @@ import statistics
 import time
 
 from pgoa_drake.planners.direct import DirectPlannerConfig
-from pgoa_drake.scenario import Scenario, StartConfig, Waypoint
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.scenario import Scenario, StartConfig, Waypoint
+from pgoa_drake.experiments.simulation import run_episode
 
 
 def main(runs: int = 5) -> None:

@@ -15,8 +15,8 @@ import numpy as np
 
 from pgoa_drake.planners import default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
-from pgoa_drake.scenario_families import HEAD_ON, head_on
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.families import HEAD_ON, head_on
+from pgoa_drake.experiments.simulation import run_episode
 
 
 def main() -> None:

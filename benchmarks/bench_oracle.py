@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from pgoa_drake import oracle
-from pgoa_drake.scenario import load_scenario, resolve_scenario
+from pgoa_drake.experiments import oracle
+from pgoa_drake.experiments.scenario import load_scenario, resolve_scenario
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = ("paper_simple_convex", "paper_dense_convex", "paper_vortex")

@@ -22,8 +22,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def episode(job: tuple[str, int, str]) -> dict:
     kind, seed, solver = job
-    from pgoa_drake.scenario import load_scenario
-    from pgoa_drake.simulation import run_episode
+    from pgoa_drake.experiments.scenario import load_scenario
+    from pgoa_drake.experiments.simulation import run_episode
 
     try:
         scenario = load_scenario(os.path.join(ROOT, KINDS[kind]), seed=seed, planner="pgoa")

@@ -19,9 +19,9 @@ import os
 import numpy as np
 
 from pgoa_drake.planners.pgoa.modes import Mode
-from pgoa_drake.scenario import load_scenario
-from pgoa_drake.signals import PlannerDiagnostics, log_view
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.scenario import load_scenario
+from pgoa_drake.experiments.signals import PlannerDiagnostics, log_view
+from pgoa_drake.experiments.simulation import run_episode
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = ("paper_simple_convex", "paper_vortex", "paper_dense_convex")

@@ -13,11 +13,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pgoa_drake import metrics
+from pgoa_drake.experiments import metrics
 from pgoa_drake.planners import PLANNERS
-from pgoa_drake.signals import PlannerDiagnostics, log_view
-from pgoa_drake.scenario import load_scenario
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.signals import PlannerDiagnostics, log_view
+from pgoa_drake.experiments.scenario import load_scenario
+from pgoa_drake.experiments.simulation import run_episode
 
 DEFAULT = Path(__file__).resolve().parent.parent / "scenarios" / "paper_simple_convex.yaml"
 

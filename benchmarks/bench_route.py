@@ -19,9 +19,9 @@ import numpy as np
 
 from pgoa_drake.planners.pgoa.planner import PgoaPlanner
 from pgoa_drake.planners.route_over_memory import RouteMap
-from pgoa_drake.scenario import load_scenario, with_overrides
-from pgoa_drake.scenario_families import generate
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.scenario import load_scenario, with_overrides
+from pgoa_drake.experiments.families import generate
+from pgoa_drake.experiments.simulation import run_episode
 
 CASES = (("paper_vortex", None), ("cluttered", 1), ("spiral", 1), ("u_trap", 3))
 

@@ -11,9 +11,11 @@ import time
 import numpy as np
 from shapely.geometry import Polygon
 
-from pgoa_drake import sonar, world_gen
+from pgoa_drake.sensing import sonar
+
+from pgoa_drake.world import generation as world_gen
 from pgoa_drake.config import SonarConfig
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 
 def field(count: int, seed: int = 0) -> World:

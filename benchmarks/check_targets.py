@@ -20,7 +20,7 @@ import sys
 
 import numpy as np
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 from pgoa_drake.config import AuvConfig
 
 D_S = AuvConfig().safety_distance

@@ -1,13 +1,13 @@
 """Check that two `pgoa bench` runs agree: python benchmarks/compare_episodes.py A.csv B.csv
 
 Compares the episodes both files hold (keyed by kind, planner, seed) on every column but the
-timing and worker ones (pgoa_drake.bench.RUN_COLUMNS). Prints what was compared and every
+timing and worker ones (pgoa_drake.experiments.bench.RUN_COLUMNS). Prints what was compared and every
 difference; exits 1 if there is one, 2 if a file cannot be read.
 """
 
 import sys
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 
 
 def main(argv: list[str]) -> int:

@@ -23,11 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from pgoa_drake import bench
-from pgoa_drake.bench.episode import job_scenario, run_job
-from pgoa_drake.bench.tables import write_csv
+from pgoa_drake.experiments import bench
+from pgoa_drake.experiments.bench.episode import job_scenario, run_job
+from pgoa_drake.experiments.bench.tables import write_csv
 from pgoa_drake.planners import PLANNERS
-from pgoa_drake.scenario import validate_scenario
+from pgoa_drake.experiments.scenario import validate_scenario
 
 OUTCOMES = ("reached", "collision", "timeout", "stuck", "out_of_bounds")
 SONAR_FAULTS = {"noise_std_abs": (0.0, 3.0), "dropout_prob": (0.0, 0.2), "ping_loss_prob": (0.0, 0.1),

@@ -8,7 +8,7 @@ Prints the summary.md table of the selected episodes, then the workers' memory f
 import argparse
 import sys
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 
 
 def main(argv: list[str]) -> int:

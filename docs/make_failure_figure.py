@@ -18,10 +18,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from pgoa_drake import bench  # noqa: E402
+from pgoa_drake.experiments import bench  # noqa: E402
 from pgoa_drake.config import AuvConfig  # noqa: E402
-from pgoa_drake.plotting import plot_episode  # noqa: E402
-from pgoa_drake.simulation import run_episode  # noqa: E402
+from pgoa_drake.visualisation.plotting import plot_episode  # noqa: E402
+from pgoa_drake.experiments.simulation import run_episode  # noqa: E402
 
 D_S = AuvConfig().safety_distance
 """D_s of the default vehicle [m], which every shipped scenario and family uses."""

@@ -14,10 +14,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from pgoa_drake.plotting import episode_extent, plot_episode  # noqa: E402
-from pgoa_drake.scenario import with_overrides  # noqa: E402
-from pgoa_drake.scenario_families import FAMILIES, generate  # noqa: E402
-from pgoa_drake.simulation import run_episode  # noqa: E402
+from pgoa_drake.visualisation.plotting import episode_extent, plot_episode  # noqa: E402
+from pgoa_drake.experiments.scenario import with_overrides  # noqa: E402
+from pgoa_drake.experiments.families import FAMILIES, generate  # noqa: E402
+from pgoa_drake.experiments.simulation import run_episode  # noqa: E402
 
 STRATEGIES = ("pgoa_route", "pgoa_paper")
 

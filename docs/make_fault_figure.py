@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from pgoa_drake import bench  # noqa: E402
+from pgoa_drake.experiments import bench  # noqa: E402
 from pgoa_drake.config import AuvConfig  # noqa: E402
 
 FAULTS = {"noise_std_abs": ("absolute range noise [m]", 1.0),

@@ -10,9 +10,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from pgoa_drake.plotting import plot_episode  # noqa: E402
-from pgoa_drake.scenario import load_scenario  # noqa: E402
-from pgoa_drake.simulation import run_episode  # noqa: E402
+from pgoa_drake.visualisation.plotting import plot_episode  # noqa: E402
+from pgoa_drake.experiments.scenario import load_scenario  # noqa: E402
+from pgoa_drake.experiments.simulation import run_episode  # noqa: E402
 
 SCENARIOS = ("paper_simple_convex", "paper_vortex", "paper_dense_convex")
 # The vortex is small in its 2 km world: show the part the AUV used.

@@ -49,7 +49,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    from pgoa_drake import bench  # numpy and the standard library only
+    from pgoa_drake.experiments import bench  # numpy and the standard library only
 
     p = _Parser(prog="pgoa", description="PGOA AUV obstacle avoidance on Drake")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -135,9 +135,9 @@ def _print_summary(m: dict) -> None:
 
 def _load(args, planner: str | None = None):
     """The scenario of ``pgoa run`` / ``pgoa scenario``: the file, or the bench's episode of
-    --kind at --seed (:func:`pgoa_drake.bench.episode_scenario`)."""
-    from pgoa_drake import bench
-    from pgoa_drake.scenario import ScenarioError, check_seed, load_scenario
+    --kind at --seed (:func:`pgoa_drake.experiments.bench.episode_scenario`)."""
+    from pgoa_drake.experiments import bench
+    from pgoa_drake.experiments.scenario import ScenarioError, check_seed, load_scenario
 
     source = f"pgoa {args.command}"
     if (args.scenario is None) == (args.kind is None):
@@ -159,7 +159,7 @@ def _load(args, planner: str | None = None):
 def _check_outputs(args) -> None:
     """The --plot and --log paths can be written (before the episode runs)."""
     from pgoa_drake.outputs import check_output, plot_formats
-    from pgoa_drake.scenario import ScenarioError
+    from pgoa_drake.experiments.scenario import ScenarioError
 
     if args.plot is not None:
         check_output(args.plot, "--plot", plot_formats())
@@ -170,8 +170,8 @@ def _check_outputs(args) -> None:
 
 
 def _cmd_run(args) -> int:
-    from pgoa_drake.scenario import ScenarioError, with_overrides
-    from pgoa_drake.simulation import run_episode
+    from pgoa_drake.experiments.scenario import ScenarioError, with_overrides
+    from pgoa_drake.experiments.simulation import run_episode
 
     scenario = _load(args, planner=args.planner)
     if args.duration is not None:
@@ -183,7 +183,7 @@ def _cmd_run(args) -> int:
     episode = run_episode(scenario)
     if args.plot:
         from pgoa_drake.outputs import replacing
-        from pgoa_drake.plotting import plot_episode
+        from pgoa_drake.visualisation.plotting import plot_episode
         with replacing(args.plot, "wb") as f:
             plot_episode(episode, f, format=os.path.splitext(args.plot)[1][1:].lower())
     if args.log:
@@ -199,7 +199,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_scenario(args) -> int:
-    from pgoa_drake.scenario import dump_scenario, resolve_scenario
+    from pgoa_drake.experiments.scenario import dump_scenario, resolve_scenario
 
     scenario = resolve_scenario(_load(args))
     sys.stdout.write(dump_scenario(scenario))
@@ -216,28 +216,28 @@ def _cmd_planners(args) -> int:
 
 
 def _bench_inputs(args):
-    from pgoa_drake import bench
+    from pgoa_drake.experiments import bench
     from pgoa_drake.planners import PLANNERS
 
     kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     planners = bench.parse_list(args.planners, PLANNERS, "--planners")
     if args.duration is not None:   # the bound of a scenario's duration
         from pgoa_drake import limits
-        from pgoa_drake.scenario import Scenario
+        from pgoa_drake.experiments.scenario import Scenario
         try:
             Scenario.BOUNDS["duration"].check(args.duration, "--duration")
         except limits.FieldError as e:
             raise bench.BenchError(str(e)) from None
     if getattr(args, "seed", None) is not None:   # pgoa figures --seed
-        from pgoa_drake.scenario import check_seed
+        from pgoa_drake.experiments.scenario import check_seed
         check_seed(args.seed, "--seed", f"pgoa {args.command}")
     paper = any(k in bench.KINDS for k in kinds)
     return kinds, planners, bench.scenarios_dir(args.scenarios) if paper else None
 
 
 def _cmd_bench(args) -> int:
-    from pgoa_drake import bench
-    from pgoa_drake.scenario import ScenarioError
+    from pgoa_drake.experiments import bench
+    from pgoa_drake.experiments.scenario import ScenarioError
 
     try:
         kinds, planners, directory = _bench_inputs(args)
@@ -276,8 +276,9 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_figures(args) -> int:
-    from pgoa_drake import bench, figures
-    from pgoa_drake.scenario import ScenarioError
+    from pgoa_drake.experiments import bench
+    from pgoa_drake.experiments import figures
+    from pgoa_drake.experiments.scenario import ScenarioError
 
     try:
         kinds, planners, directory = _bench_inputs(args)
@@ -293,7 +294,7 @@ def _cmd_figures(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from pgoa_drake.scenario import ScenarioError
+    from pgoa_drake.experiments.scenario import ScenarioError
 
     args = _parser().parse_args(argv)
     try:

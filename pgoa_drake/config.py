@@ -2,7 +2,7 @@
 
 These hold only numbers; they import nothing from Drake so the pure algorithm modules
 can use them. Scenario-level structure (obstacles, mission, planner choice) lives in
-:mod:`pgoa_drake.scenario`.
+:mod:`pgoa_drake.experiments.scenario`.
 """
 
 
@@ -59,7 +59,7 @@ class SonarConfig:
     Beam convention, used everywhere in this package: beam 0 is the leftmost beam, at
     +fov/2 counter-clockwise from the heading; beam n-1 is the rightmost, at -fov/2.
     Beams 0 .. n/2-1 are the "left half" (the paper's beams 1-40), n/2 .. n-1 the
-    "right half" (41-80). See :func:`pgoa_drake.sonar.beam_offsets`.
+    "right half" (41-80). See :func:`pgoa_drake.sensing.sonar.beam_offsets`.
     """
 
     n_beams: int = 80
@@ -70,7 +70,7 @@ class SonarConfig:
     """Range noise: standard deviation = noise_std_per_m * true distance (Eq 6)."""
     ping_period: float = 0.1
     """Sample-and-hold period of the scan [s]."""
-    # Sensor faults, beyond the paper; all off by default (pgoa_drake.sonar applies them in
+    # Sensor faults, beyond the paper; all off by default (pgoa_drake.sensing.sonar applies them in
     # the order bias, noise, dropout, clutter, ping loss).
     noise_std_abs: float = 0.0
     """Absolute range noise [m]: a second, independent Gaussian draw of this standard

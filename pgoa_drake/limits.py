@@ -2,7 +2,7 @@
 
 Sizes and magnitudes that would exhaust memory or time (file size, YAML nodes after alias
 expansion, obstacles, vertices, beams, steps, grid cells) are the constants below. Each
-config dataclass (:mod:`pgoa_drake.config`, :mod:`pgoa_drake.scenario`, every planner's
+config dataclass (:mod:`pgoa_drake.config`, :mod:`pgoa_drake.experiments.scenario`, every planner's
 config) has a ``BOUNDS`` table next to its fields, field name -> :class:`Range`,
 :class:`OneOf`, :class:`Items`, ...; :func:`check_fields` checks a config and everything
 nested in it against those tables when a scenario loads, and a config may add a

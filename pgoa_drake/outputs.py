@@ -9,7 +9,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from pgoa_drake.scenario import ScenarioError
+from pgoa_drake.experiments.scenario import ScenarioError
 
 
 def plot_formats() -> dict[str, str]:

@@ -7,7 +7,7 @@ import numpy as np
 from pgoa_drake.config import SonarConfig
 from pgoa_drake.perception import perceive
 from pgoa_drake.planners import make_planner
-from pgoa_drake.scenario import PolygonObstacle, Scenario, StartConfig, Waypoint, WallObstacle
+from pgoa_drake.experiments.scenario import PolygonObstacle, Scenario, StartConfig, Waypoint, WallObstacle
 from pgoa_drake.systems.planner_system import PlannerSystem
 
 START = (500.0, 200.0)

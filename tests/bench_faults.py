@@ -1,6 +1,6 @@
 """Episodes that fail the way real workers do, for the bench's fault tests.
 
-Each is a `runner` for :func:`pgoa_drake.bench.run_jobs`: a module-level function (bound with
+Each is a `runner` for :func:`pgoa_drake.experiments.bench.run_jobs`: a module-level function (bound with
 functools.partial), so the pool sends it to its worker processes by reference and the fault
 happens in the worker itself. Run as ``python -c 'import bench_faults; ...held_bench(ARGS)'``
 for a ``pgoa bench`` whose episodes after the first wait for a release file.
@@ -14,7 +14,7 @@ import signal
 import time
 from pathlib import Path
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 
 
 def kill_on(marker: str, planner: str, seed: int, job: tuple) -> dict:

@@ -8,10 +8,10 @@ import pytest
 from baseline_scenes import (TARGET, empty_perception, guidance_through_context,
                              one_obstacle_scenario, passed_obstacle, u_trap_scenario,
                              wall_ahead_ranges)
-from pgoa_drake.guidance_vector import GuidanceMode
+from pgoa_drake.guidance.vector import GuidanceMode
 from pgoa_drake.planners.apf import ApfPlanner, ApfPlannerConfig, apf_force, sector_nearest
-from pgoa_drake.signals import PlannerDiagnostics
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.signals import PlannerDiagnostics
+from pgoa_drake.experiments.simulation import run_episode
 
 
 def test_empty_sonar_heads_for_the_target():

@@ -18,7 +18,7 @@ from pgoa_drake import limits as lim
 from pgoa_drake.cli import main
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PLANNERS
-from pgoa_drake.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
+from pgoa_drake.experiments.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
                                  Waypoint, WorldConfig)
 
 MINIMAL = """\
@@ -328,7 +328,7 @@ def test_bounds_are_documented():
 @pytest.mark.parametrize("name", [n for n, info in PLANNERS.items() if not info.settings])
 def test_every_planner_field_loads_from_yaml(name, tmp_path, capsys):
     """Each planner's full config, every field written out, loads back equal (inherited fields too)."""
-    from pgoa_drake.scenario import dump_scenario, parse_scenario, with_overrides
+    from pgoa_drake.experiments.scenario import dump_scenario, parse_scenario, with_overrides
 
     scenario = with_overrides(parse_scenario(MINIMAL), planner=name)
     text = dump_scenario(scenario)
@@ -366,13 +366,13 @@ def test_bench_and_figures_options_refused(argv, fragment, tmp_path, capsys):
 
 def test_a_failed_write_leaves_nothing(tmp_path, capsys, monkeypatch):
     """A figure that fails half-way through its write leaves neither PATH nor a temporary file."""
-    import pgoa_drake.plotting
+    import pgoa_drake.visualisation.plotting
 
     def failing_plot(episode, f, **kwargs):
         f.write(b"\x89PNG partial")
         raise OSError(28, "No space left on device", "fig.png")
 
-    monkeypatch.setattr(pgoa_drake.plotting, "plot_episode", failing_plot)
+    monkeypatch.setattr(pgoa_drake.visualisation.plotting, "plot_episode", failing_plot)
     (tmp_path / "ok.yaml").write_text(MINIMAL)
     rc = main(["run", str(tmp_path / "ok.yaml"), "--plot", str(tmp_path / "fig.png")])
     out, err = capsys.readouterr()
@@ -409,8 +409,8 @@ def test_plot_writes_exactly_the_path(tmp_path, capsys):
 def test_check_seed_is_the_rule_scenario_families_uses():
     """check_seed (pgoa run/scenario --seed; for pgoa bench --seeds too) takes exactly the
     seeds generate takes: integers in [0, 2**63 - 1]."""
-    from pgoa_drake.scenario import ScenarioError, check_seed
-    from pgoa_drake.scenario_families import generate
+    from pgoa_drake.experiments.scenario import ScenarioError, check_seed
+    from pgoa_drake.experiments.families import generate
 
     for seed in (0, 1, 2**63 - 1):
         assert check_seed(seed) == seed

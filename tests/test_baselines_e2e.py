@@ -8,14 +8,14 @@ from pathlib import Path
 import pytest
 
 from pgoa_drake.cli import main
-from pgoa_drake.metrics import OUTCOMES
+from pgoa_drake.experiments.metrics import OUTCOMES
 from pgoa_drake.planners import PLANNERS
 from pgoa_drake.planners.apf import ApfPlannerConfig
 from pgoa_drake.planners.dwa import DwaPlannerConfig
 from pgoa_drake.planners.pso import PsoPlannerConfig
-from pgoa_drake.scenario import (Scenario, ScenarioError, StartConfig, Waypoint, load_scenario,
+from pgoa_drake.experiments.scenario import (Scenario, ScenarioError, StartConfig, Waypoint, load_scenario,
                                  parse_scenario)
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.simulation import run_episode
 
 SCENARIOS = Path(__file__).parent.parent / "scenarios"
 BASE = """

@@ -17,9 +17,9 @@ from pathlib import Path
 import bench_faults
 import pytest
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 from pgoa_drake.cli import main
-from pgoa_drake.scenario import VortexObstacle, load_scenario, validate_scenario
+from pgoa_drake.experiments.scenario import VortexObstacle, load_scenario, validate_scenario
 
 TESTS = Path(__file__).resolve().parent
 SCENARIOS = TESTS.parent / "scenarios"

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "check_targets.py"
 spec = importlib.util.spec_from_file_location("check_targets", SCRIPT)

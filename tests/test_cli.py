@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from pgoa_drake.cli import main
-from pgoa_drake.scenario import (
+from pgoa_drake.experiments.scenario import (
     PolygonObstacle, dump_scenario, load_scenario, parse_scenario, resolve_scenario,
     with_overrides)
 
@@ -326,7 +326,7 @@ def test_run_log_csv(json_run):
     assert text.splitlines()[0] == CSV_HEADER
     rows = list(csv.DictReader(text.splitlines()))
     # one row per logged sample of the same (deterministic) episode
-    from pgoa_drake.simulation import run_episode
+    from pgoa_drake.experiments.simulation import run_episode
     scenario = with_overrides(load_scenario(SIMPLE), duration=60)
     episode = run_episode(scenario)
     t = episode.log["t"]

@@ -7,9 +7,9 @@ import pytest
 
 from baseline_scenes import (empty_perception, guidance_through_context, one_obstacle_scenario,
                              passed_obstacle, wall_ahead_ranges)
-from pgoa_drake.guidance_vector import GuidanceMode
+from pgoa_drake.guidance.vector import GuidanceMode
 from pgoa_drake.planners.dwa import DwaPlanner, DwaPlannerConfig, rollouts
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.simulation import run_episode
 
 R = 25.0
 

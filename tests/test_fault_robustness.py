@@ -5,14 +5,14 @@ import dataclasses as dc
 import numpy as np
 from shapely.geometry import box
 
-from pgoa_drake import sonar
+from pgoa_drake.sensing import sonar
 from pgoa_drake.perception import perceive
 from pgoa_drake.planners import make_planner
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
-from pgoa_drake.scenario import Scenario, WorldConfig
+from pgoa_drake.experiments.scenario import Scenario, WorldConfig
 from pgoa_drake.systems.return_confirmation import ReturnConfirmation
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 STATE = np.array([0.0, 0.0, 0.0, 2.0])
 TARGET = np.array([500.0, 0.0])

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from pgoa_drake import bench
+from pgoa_drake.experiments import bench
 from pgoa_drake.cli import main
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"

@@ -5,7 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake import guidance, guidance_vector
+from pgoa_drake.guidance import los as guidance
+
+from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake.config import AuvConfig, LosConfig
 from pgoa_drake.systems.los_guidance import LosGuidance
 

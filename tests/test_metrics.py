@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake import metrics
+from pgoa_drake.experiments import metrics
 
 
 def test_square_path_by_hand():
@@ -100,9 +100,9 @@ def test_a_collision_says_whether_it_was_avoidable_when_first_seen(start_x, plan
     import dataclasses as dc
 
     from pgoa_drake.planners import default_planner_config
-    from pgoa_drake.scenario import StartConfig
-    from pgoa_drake.scenario_families import head_on
-    from pgoa_drake.simulation import run_episode
+    from pgoa_drake.experiments.scenario import StartConfig
+    from pgoa_drake.experiments.families import head_on
+    from pgoa_drake.experiments.simulation import run_episode
 
     scenario = dc.replace(head_on("wall"), start=StartConfig(position=[start_x, 1000.0], psi_deg=0.0),
                           planner=default_planner_config(planner))

@@ -5,9 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake import mission, sonar
+from pgoa_drake.guidance import mission
+
+from pgoa_drake.sensing import sonar
 from pgoa_drake.config import SonarConfig
-from pgoa_drake.scenario import Waypoint
+from pgoa_drake.experiments.scenario import Waypoint
 from pgoa_drake.systems.mission_manager import MissionManager
 
 CFG = SonarConfig()

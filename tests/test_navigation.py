@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake import navigation
+from pgoa_drake.sensing import navigation
 from pgoa_drake.config import NavigationConfig
-from pgoa_drake.scenario import load_scenario
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.scenario import load_scenario
+from pgoa_drake.experiments.simulation import run_episode
 from pgoa_drake.systems.navigation import NavigationEstimate
 
 

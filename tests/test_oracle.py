@@ -7,11 +7,11 @@ import pytest
 import shapely
 from shapely.geometry import Polygon, box
 
-from pgoa_drake import oracle
-from pgoa_drake.oracle import Goal, shortest_path
-from pgoa_drake.scenario import (PolygonObstacle, Scenario, StartConfig, Waypoint, load_scenario,
+from pgoa_drake.experiments import oracle
+from pgoa_drake.experiments.oracle import Goal, shortest_path
+from pgoa_drake.experiments.scenario import (PolygonObstacle, Scenario, StartConfig, Waypoint, load_scenario,
                                  obstacle_polygon, resolve_scenario)
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.simulation import run_episode
 
 DS = 25.0
 

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from pgoa_drake import sonar
+from pgoa_drake.sensing import sonar
 from pgoa_drake.config import PerceptionConfig, SonarConfig
 from pgoa_drake.perception import confirmation as cf
 from pgoa_drake.perception.segmentation import grouping_distance
 from pgoa_drake.systems.return_confirmation import ReturnConfirmation
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 CFG = PerceptionConfig()
 NAN = [np.nan, np.nan]

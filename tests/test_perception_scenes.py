@@ -14,7 +14,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from pgoa_drake.config import SonarConfig
-from pgoa_drake.sonar import beam_offsets
+from pgoa_drake.sensing.sonar import beam_offsets
 
 SONAR = SonarConfig()
 OFFSETS = beam_offsets(SONAR)

@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import assume, given
 
 from pgoa_drake.perception.segmentation import grouping_distance, segment_beams
-from pgoa_drake.sonar import beam_points
+from pgoa_drake.sensing.sonar import beam_points
 from test_perception_scenes import OFFSETS, RANGE, SONAR, poses, raw_scans, wall_ranges
 
 D_B = grouping_distance(RANGE, SONAR.fov, SONAR.n_beams, 2.0)

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from pgoa_drake import sonar
-from pgoa_drake.guidance_vector import GuidanceMode
-from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory
+from pgoa_drake.sensing import sonar
+from pgoa_drake.guidance.vector import GuidanceMode
+from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory
 from pgoa_drake.perception import perceive
 from pgoa_drake.planners import make_planner
 from pgoa_drake.planners.base import EnvironmentType
@@ -18,12 +18,12 @@ from pgoa_drake.planners.pgoa import rules
 from pgoa_drake.planners.pgoa.memory import Progress, TrapState
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.planner import Fallback, PgoaPlannerConfig
-from pgoa_drake.scenario import Scenario, WorldConfig, load_scenario
-from pgoa_drake.scenario_families import head_on
-from pgoa_drake.signals import MissionStatus, PlannerDiagnostics
-from pgoa_drake.simulation import run_episode
+from pgoa_drake.experiments.scenario import Scenario, WorldConfig, load_scenario
+from pgoa_drake.experiments.families import head_on
+from pgoa_drake.experiments.signals import MissionStatus, PlannerDiagnostics
+from pgoa_drake.experiments.simulation import run_episode
 from pgoa_drake.systems.planner_system import PlannerSystem
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 SCENARIO = Scenario(sonar=dc.replace(Scenario().sonar, noise_std_per_m=0.0),
                     world=WorldConfig([-1000.0, -1000.0, 1000.0, 1000.0]))

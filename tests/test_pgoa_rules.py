@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from pgoa_drake import sonar
+from pgoa_drake.sensing import sonar
 from pgoa_drake.config import PerceptionConfig, SonarConfig
 from pgoa_drake.perception import ObstacleClass, perceive
 from pgoa_drake.planners.pgoa import rules
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 SONAR = SonarConfig(noise_std_per_m=0.0)
 POSE = np.array([0.0, 0.0, 0.0])          # at the origin, heading +x

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from pgoa_drake import guidance_vector
-from pgoa_drake.guidance_vector import GuidanceMode
+from pgoa_drake.guidance import vector as guidance_vector
+from pgoa_drake.guidance.vector import GuidanceMode
 from pgoa_drake.planners import PLANNERS, default_planner_config, make_planner, planner_name
 from pgoa_drake.planners.base import DIAGNOSTIC_SIZE
 from pgoa_drake.planners.direct import DirectPlannerConfig
 from pgoa_drake.systems.planner_system import PlannerSystem
-from pgoa_drake.signals import PlannerDiagnostics
+from pgoa_drake.experiments.signals import PlannerDiagnostics
 
 
 def make_system():
@@ -59,7 +59,7 @@ def test_registry_round_trip():
 
 def test_every_registered_planner_satisfies_the_contract():
     from pgoa_drake.planners.base import Planner
-    from pgoa_drake.scenario import Scenario
+    from pgoa_drake.experiments.scenario import Scenario
 
     for name in PLANNERS:
         planner = make_planner(default_planner_config(name), Scenario())
@@ -85,7 +85,7 @@ def test_geofence_points_lie_outside_the_bounds_by_d_s_less_the_margin():
 
 def test_every_planner_that_remembers_also_remembers_the_geofence():
     from pgoa_drake.perception import perceive
-    from pgoa_drake.scenario import Scenario
+    from pgoa_drake.experiments.scenario import Scenario
 
     scenario = Scenario()
     state = np.array([30.0, 1000.0, 0.0, 2.0])                 # 30 m inside the left bound
@@ -98,7 +98,7 @@ def test_every_planner_that_remembers_also_remembers_the_geofence():
 
 def _pgoa_system(emergency_reaction: bool):
     from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
-    from pgoa_drake.scenario import Scenario
+    from pgoa_drake.experiments.scenario import Scenario
 
     return PlannerSystem(make_planner(PgoaPlannerConfig(emergency_reaction=emergency_reaction), Scenario()), 3.5)
 
@@ -111,7 +111,7 @@ def test_a_return_newly_inside_l_d_is_replanned_at_the_next_ping(nearest, urgent
     from pydrake.systems.analysis import Simulator
 
     from pgoa_drake.perception import perceive
-    from pgoa_drake.scenario import Scenario
+    from pgoa_drake.experiments.scenario import Scenario
 
     system = _pgoa_system(True)
     ctx = system.CreateDefaultContext()

@@ -10,7 +10,7 @@ from shapely.geometry import LineString, Point, box
 
 from pgoa_drake.planners.direct import DirectPlannerConfig
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
-from pgoa_drake.scenario import (
+from pgoa_drake.experiments.scenario import (
     PolygonObstacle, RandomObstacles, Scenario, ScenarioError, VortexObstacle, WallObstacle,
     Waypoint, dump_scenario, load_scenario, obstacle_polygon, parse_scenario, resolve_scenario,
     validate_scenario, with_overrides)

@@ -8,10 +8,12 @@ import math
 import pytest
 import shapely
 
-from pgoa_drake import bench, oracle
+from pgoa_drake.experiments import bench
+
+from pgoa_drake.experiments import oracle
 from pgoa_drake.cli import main
-from pgoa_drake.scenario import load_scenario, obstacle_polygon, parse_scenario, validate_scenario
-from pgoa_drake.scenario_families import FAMILIES, generate
+from pgoa_drake.experiments.scenario import load_scenario, obstacle_polygon, parse_scenario, validate_scenario
+from pgoa_drake.experiments.families import FAMILIES, generate
 
 SEEDS = {kind: range(1, 9) for kind in FAMILIES} | {"cluttered": range(1, 3)}
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from pgoa_drake.planners.direct import DirectPlannerConfig
-from pgoa_drake.scenario import (PolygonObstacle, Scenario, StartConfig, Waypoint, load_scenario,
+from pgoa_drake.experiments.scenario import (PolygonObstacle, Scenario, StartConfig, Waypoint, load_scenario,
                                  resolve_scenario)
-from pgoa_drake.simulation import build_diagram, run_episode
+from pgoa_drake.experiments.simulation import build_diagram, run_episode
 
 PAPER = ["paper_simple_convex", "paper_vortex", "paper_dense_convex"]
 

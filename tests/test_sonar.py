@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon, box
 
-from pgoa_drake import sonar
+from pgoa_drake.sensing import sonar
 from pgoa_drake.config import SonarConfig
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 QUIET = SonarConfig(noise_std_per_m=0.0)
 

@@ -13,14 +13,16 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from shapely.geometry import box
 
-from pgoa_drake import metrics, sonar
+from pgoa_drake.experiments import metrics
+
+from pgoa_drake.sensing import sonar
 from pgoa_drake.cli import main
 from pgoa_drake.config import SonarConfig
-from pgoa_drake.scenario import load_scenario
-from pgoa_drake.signals import SonarFaults, log_view
-from pgoa_drake.simulation import LOGGED_PORTS, run_episode
+from pgoa_drake.experiments.scenario import load_scenario
+from pgoa_drake.experiments.signals import SonarFaults, log_view
+from pgoa_drake.experiments.simulation import LOGGED_PORTS, run_episode
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 QUIET = SonarConfig(noise_std_per_m=0.0)
 WALL = World([box(30.0, -200.0, 40.0, 200.0)])  # the plane x = 30: every beam hits (at most 60 m)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake import vehicle
+from pgoa_drake.vehicle import kinematics as vehicle
 from pgoa_drake.config import AuvConfig
 from pgoa_drake.systems.auv_plant import AuvPlant
 

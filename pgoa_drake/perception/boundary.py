@@ -1,6 +1,6 @@
 """Obstacle boundary processing (Sec 3.4 steps 1-4, Eq 9-12).
 
-Step 1 (Eq 9-10), returns to world points, is :func:`pgoa_drake.sonar.beam_points`:
+Step 1 (Eq 9-10), returns to world points, is :func:`pgoa_drake.sensing.sonar.beam_points`:
 O_i = A + d_i (cos(psi + theta_i), sin(psi + theta_i)) with the signed, CCW-positive
 beam offset theta_i. (Eq 9 writes psi - theta_i for the left half and Eq 10 psi +
 theta_i for the right half with unsigned angles; one signed formula is what they mean.)

@@ -1,7 +1,7 @@
 """Obstacle condition classification (Sec 3.3, Figure 4).
 
 The class says which of the obstacle's sides the fan sees. With this package's beam
-convention (:func:`pgoa_drake.sonar.beam_offsets`: beam 0 is the left edge at +fov/2,
+convention (:func:`pgoa_drake.sensing.sonar.beam_offsets`: beam 0 is the left edge at +fov/2,
 beam n-1 the right edge at -fov/2), an obstacle whose segment reaches an edge beam
 continues outside the fan on that side:
 

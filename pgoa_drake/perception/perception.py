@@ -26,7 +26,7 @@ from pgoa_drake.perception.segmentation import grouping_distance, segment_beams
 from pgoa_drake.perception.turning import beam_turning_radii, max_turning_radii
 from pgoa_drake.perception.zones import (EtaClass, Zone, eta_class, extreme_indices,
                                          fan_share, zone_of)
-from pgoa_drake.sonar import beam_offsets, beam_points
+from pgoa_drake.sensing.sonar import beam_offsets, beam_points
 
 SUMMARY_FIELDS: tuple[str, ...] = (
     "n_obstacles", "n_BO", "n_LB", "n_RBO", "n_UBO", "nearest_distance")

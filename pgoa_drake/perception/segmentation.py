@@ -28,7 +28,7 @@ def segment_beams(points: np.ndarray, d_b: float) -> list[tuple[int, int]]:
     """Eq 7: group beams into obstacles; returns inclusive (first_beam, last_beam) pairs.
 
     ``points`` is (n_beams, 2), NaN where a beam has no return (as
-    :func:`pgoa_drake.sonar.beam_points` gives). Beams i-1 and i are linked when both
+    :func:`pgoa_drake.sensing.sonar.beam_points` gives). Beams i-1 and i are linked when both
     return and ||S_i - S_{i-1}|| < d_b (strict, as Eq 7). Segments are contiguous beam
     runs, in beam order (left to right); a lone returning beam is a segment of one.
     """

@@ -21,7 +21,7 @@ Reading of the printed equations, which give the same value:
   beta -> pi/2 - beta); with Eq 15's heading-measured angles it is wrong (it would give
   R = rho straight ahead, independent of D_s).
 * Eq 15's alpha_i = phi_s (i - 0.5 n + 0.5) / n is replaced by the package's actual
-  beam angles, :func:`pgoa_drake.sonar.beam_offsets` (spacing fov / (n - 1)).
+  beam angles, :func:`pgoa_drake.sensing.sonar.beam_offsets` (spacing fov / (n - 1)).
 
 Hand check: rho = 65 straight ahead (alpha = 0), D_s = 25: R = (65^2 - 25^2) / 50 = 72,
 and |o D| = |(65, 0) - (0, 72)| = 97 = 72 + 25.

@@ -2,7 +2,7 @@
 
 At each replan the AUV is pulled toward the current target by a unit attraction and pushed
 away from the sonar returns within ``influence_distance`` (this scan and the shared
-:class:`~pgoa_drake.obstacle_memory.ObstacleMemory`). The resulting force's direction is
+:class:`~pgoa_drake.tracking.obstacle_memory.ObstacleMemory`). The resulting force's direction is
 the desired heading (guidance HEADING mode), which the rate-limited AUV follows at the
 vehicle's turn-rate limit: it cannot turn in place or stop, so a force pointing backwards
 makes it turn round on its minimum turning circle.
@@ -43,10 +43,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from pgoa_drake import guidance_vector
+from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable
-from pgoa_drake.obstacle_memory import ObstacleMemory
+from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
 from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
                                         cruise_or_avoid, remember)

@@ -2,7 +2,7 @@
 
 Every baseline sees the same inputs as PGOA: the scan's world returns (from the
 perception value, i.e. placed at the pose the ping was taken from), remembered in the same
-:class:`~pgoa_drake.obstacle_memory.ObstacleMemory` with its default cell, horizon and
+:class:`~pgoa_drake.tracking.obstacle_memory.ObstacleMemory` with its default cell, horizon and
 size; the same vehicle limits and speeds (``scenario.auv``: cruise 3.5 m/s, avoidance
 2.0 m/s when something is within ``caution_distance``); the same LOS guidance.
 """
@@ -16,8 +16,8 @@ import numpy as np
 
 from pgoa_drake import limits as lim
 from pgoa_drake.config import AuvConfig, PerceptionConfig, SonarConfig
-from pgoa_drake.geometry import point_clearance, segment_clearance  # noqa: F401 (re-exported)
-from pgoa_drake.obstacle_memory import ObstacleMemory
+from pgoa_drake.planners.geometry import point_clearance, segment_clearance  # noqa: F401 (re-exported)
+from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 
 
 @dc.dataclass

@@ -9,7 +9,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from pgoa_drake import guidance_vector
+from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.planners.base import PlanResult
 

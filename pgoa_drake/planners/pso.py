@@ -52,14 +52,14 @@ from typing import ClassVar
 
 import numpy as np
 
-from pgoa_drake import guidance_vector
+from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable, frozen
-from pgoa_drake.obstacle_memory import ObstacleMemory
+from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
 from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
                                         cruise_or_avoid, remember, segment_clearance)
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 INFEASIBLE = 1e6
 

@@ -29,7 +29,7 @@ import math
 import numpy as np
 import tcod.path
 
-from pgoa_drake.geometry import segment_clearance
+from pgoa_drake.planners.geometry import segment_clearance
 from pgoa_drake.immutable import Immutable, frozen
 
 DIAGONAL_COST = math.sqrt(2.0)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from pgoa_drake import vehicle
+from pgoa_drake.vehicle import kinematics as vehicle
 from pgoa_drake.config import AuvConfig
 
 STATE_FIELDS = ("x", "y", "psi", "u")
 
 
 class AuvPlant(LeafSystem):
-    """State [x, y, psi, u], updated every ``config.dt`` by :func:`pgoa_drake.vehicle.step`.
+    """State [x, y, psi, u], updated every ``config.dt`` by :func:`pgoa_drake.vehicle.kinematics.step`.
 
     Inputs ``heading_rate_cmd`` (1) [rad/s] and ``speed_cmd`` (1) [m/s]; output ``state`` (4).
     """

@@ -1,13 +1,13 @@
-"""ForwardLookingSonar: sample-and-hold pings of :func:`pgoa_drake.sonar.scan_ping`."""
+"""ForwardLookingSonar: sample-and-hold pings of :func:`pgoa_drake.sensing.sonar.scan_ping`."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from pgoa_drake import sonar
+from pgoa_drake.sensing import sonar
 from pgoa_drake.config import SonarConfig
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 
 class ForwardLookingSonar(LeafSystem):
@@ -16,7 +16,7 @@ class ForwardLookingSonar(LeafSystem):
     Input ``state`` (4). Outputs ``ranges`` (n_beams; 0 = no return, beam 0 leftmost),
     ``ping_state`` (4): the AUV state the held ping was taken from, so downstream geometry
     puts returns where they were measured, and ``sonar_faults``
-    (:data:`pgoa_drake.sonar.FAULT_FIELDS`: the held ping's index, -1 before the first, and
+    (:data:`pgoa_drake.sensing.sonar.FAULT_FIELDS`: the held ping's index, -1 before the first, and
     what the faults did to it). Noise and fault draws for ping k are a pure function of
     (seed, k), so a run is reproducible whatever else the process did.
     """

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from pgoa_drake import guidance
+from pgoa_drake.guidance import los as guidance
 from pgoa_drake.config import AuvConfig, LosConfig
-from pgoa_drake.guidance_vector import GUIDANCE_SIZE
+from pgoa_drake.guidance.vector import GUIDANCE_SIZE
 
 
 class LosGuidance(LeafSystem):

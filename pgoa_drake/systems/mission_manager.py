@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from pgoa_drake import mission, sonar
+from pgoa_drake.guidance import mission
+
+from pgoa_drake.sensing import sonar
 from pgoa_drake.config import SonarConfig
 
 
@@ -13,7 +15,7 @@ class MissionManager(LeafSystem):
     """Inputs ``state`` (4), ``ranges`` (n_beams); outputs ``target`` (2) and
     ``mission_status`` = [current waypoint index, all done (0/1)].
 
-    Updated every `period` (the plant's dt) by :func:`pgoa_drake.mission.advance`. After the
+    Updated every `period` (the plant's dt) by :func:`pgoa_drake.guidance.mission.advance`. After the
     last waypoint the target stays on it.
     """
 

@@ -1,12 +1,12 @@
-"""NavigationEstimate: a thin LeafSystem around :mod:`pgoa_drake.navigation`."""
+"""NavigationEstimate: a thin LeafSystem around :mod:`pgoa_drake.sensing.navigation`."""
 
 from __future__ import annotations
 
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from pgoa_drake import navigation
+from pgoa_drake.sensing import navigation
 from pgoa_drake.config import NavigationConfig
-from pgoa_drake.sonar import NoiseTable
+from pgoa_drake.sensing.sonar import NoiseTable
 
 
 class NavigationEstimate(LeafSystem):

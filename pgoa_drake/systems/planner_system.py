@@ -23,9 +23,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from pgoa_drake import guidance_vector
+from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake.immutable import Immutable, frozen
-from pgoa_drake.guidance_vector import GUIDANCE_SIZE
+from pgoa_drake.guidance.vector import GUIDANCE_SIZE
 from pgoa_drake.planners.base import (DIAGNOSTIC_SIZE, MAX_PREDICTED, Planner, PlanResult, ReactsBetweenReplans,
                                       diagnostics_vector, predicted_vector)
 

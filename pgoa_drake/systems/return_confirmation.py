@@ -8,7 +8,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from pgoa_drake.config import PerceptionConfig, SonarConfig
 from pgoa_drake.perception import confirmation
 from pgoa_drake.perception.segmentation import grouping_distance
-from pgoa_drake.sonar import beam_offsets, beam_points
+from pgoa_drake.sensing.sonar import beam_offsets, beam_points
 
 
 class ReturnConfirmation(LeafSystem):

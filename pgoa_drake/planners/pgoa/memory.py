@@ -1,7 +1,7 @@
 """What PGOA carries from one replan to the next, as small immutable records.
 
 :class:`PgoaMemory` holds the world-frame obstacle memory and the track memory D
-(:mod:`pgoa_drake.obstacle_memory`), the mode, and one record per concern: the holds that
+(:mod:`pgoa_drake.tracking.obstacle_memory`), the mode, and one record per concern: the holds that
 keep a decision for a while (:class:`Holds`), the progress toward the target
 (:class:`Progress`), the trap state of Sec 4.5.2 (:class:`TrapState`), the last solve
 (:class:`SolveCache`) and, for the route strategy, the remembered map as an occupancy grid
@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from pgoa_drake.immutable import Immutable
-from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory
+from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory
 from pgoa_drake.planners.base import EnvironmentType
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.route_over_memory import RouteMap

@@ -26,9 +26,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from pgoa_drake import guidance_vector
+from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
-from pgoa_drake.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
+from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.common import PlannerContext, scan_points
 from pgoa_drake.planners.pgoa import modes, prediction, program, rules
@@ -38,7 +38,7 @@ from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
 from pgoa_drake.planners.pgoa.prediction import CostWeights, costs_and_clearances, rates_towards, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
 from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible, resample
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 EMERGENCY_RANKS = ("longest_clear", "widest")
 """``PgoaPlannerConfig.emergency_rank`` values."""

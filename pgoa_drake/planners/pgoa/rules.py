@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 
-from pgoa_drake import geometry
+from pgoa_drake.planners import geometry
 from pgoa_drake.perception import ObstacleClass, PerceivedObstacle
 from pgoa_drake.perception.zones import EtaClass, Zone
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 LEFT, RIGHT = 1, -1
 

@@ -9,13 +9,13 @@ from pathlib import Path
 KINDS = {"simple": "paper_simple_convex.yaml", "dense": "paper_dense_convex.yaml",
          "vortex": "paper_vortex.yaml"}
 """The paper's kinds, each a scenario file of the scenarios directory. The generated
-families of :mod:`pgoa_drake.scenario_families` (``u_trap``, ``c_trap``, ...) are kinds too:
+families of :mod:`pgoa_drake.experiments.families` (``u_trap``, ``c_trap``, ...) are kinds too:
 :func:`all_kinds`."""
 
 
 def all_kinds() -> list[str]:
     """Every kind the bench runs: the paper's three, then the generated families."""
-    from pgoa_drake.scenario_families import FAMILIES
+    from pgoa_drake.experiments.families import FAMILIES
 
     return list(KINDS) + list(FAMILIES)
 
@@ -35,10 +35,10 @@ class BenchError(ValueError):
 # -- input --------------------------------------------------------------------------------
 def parse_seeds(text: str) -> list[int]:
     """'1-100', '3', '1,5,7-9' -> sorted unique seeds. Each must be a seed `pgoa run --seed`
-    takes (:func:`pgoa_drake.scenario.check_seed`), and the list at most
+    takes (:func:`pgoa_drake.experiments.scenario.check_seed`), and the list at most
     :data:`pgoa_drake.limits.MAX_BENCH_SEEDS` long (checked before it is built)."""
     from pgoa_drake.limits import MAX_BENCH_SEEDS
-    from pgoa_drake.scenario import ScenarioError, check_seed
+    from pgoa_drake.experiments.scenario import ScenarioError, check_seed
 
     seeds: set[int] = set()
     total = 0
@@ -74,7 +74,7 @@ def parse_faults(text: str | None) -> dict[str, dict[str, float]]:
         return {}
     import dataclasses as dc
 
-    from pgoa_drake.scenario import Scenario, ScenarioError, Waypoint, validate_scenario
+    from pgoa_drake.experiments.scenario import Scenario, ScenarioError, Waypoint, validate_scenario
 
     base = Scenario(mission=[Waypoint()])
     faults: dict[str, dict[str, float]] = {}
@@ -140,7 +140,7 @@ def make_jobs(kinds: list[str], planners: list[str], seeds: list[int], directory
     Each scenario file is read and validated here, once, so a bad file fails the whole
     bench with one message instead of every episode.
     """
-    from pgoa_drake.scenario import parse_scenario
+    from pgoa_drake.experiments.scenario import parse_scenario
 
     if duration is not None and not duration > 0:
         raise BenchError(f"--duration: must be > 0, got {duration}")
@@ -174,14 +174,14 @@ def episode_scenario(kind: str, seed: int, planner: str | None = None, *, path: 
     A paper kind reads its file (`text` if given, else `path`, else from
     :func:`scenarios_dir`) with `seed` for its random obstacles and sonar noise, and the
     vortex is then perturbed by :func:`vortex_variant`; a generated family is built by
-    :func:`pgoa_drake.scenario_families.generate`. `planner` and `duration` override the
+    :func:`pgoa_drake.experiments.families.generate`. `planner` and `duration` override the
     scenario's when given.
     """
-    from pgoa_drake.scenario import parse_scenario, with_overrides
-    from pgoa_drake.scenario_variants import vortex_variant
+    from pgoa_drake.experiments.scenario import parse_scenario, with_overrides
+    from pgoa_drake.experiments.variants import vortex_variant
 
     if kind not in KINDS:
-        from pgoa_drake.scenario_families import generate
+        from pgoa_drake.experiments.families import generate
 
         return with_overrides(generate(kind, seed), planner=planner, duration=duration)
     if text is None:

@@ -9,8 +9,8 @@ import sys
 import threading
 from typing import Callable
 
-from pgoa_drake.bench.jobs import episode_scenario, with_faults
-from pgoa_drake.bench.tables import COLUMNS, METRIC_COLUMNS
+from pgoa_drake.experiments.bench.jobs import episode_scenario, with_faults
+from pgoa_drake.experiments.bench.tables import COLUMNS, METRIC_COLUMNS
 
 
 class EpisodeWallTimeout(BaseException):  # not Exception: no fallback may swallow it
@@ -48,7 +48,7 @@ def job_scenario(job: tuple):
 
 
 def faulted_job_scenario(faults: dict, job: tuple):
-    """:func:`job_scenario` with the ``--faults`` fields set (:func:`~pgoa_drake.bench.jobs.with_faults`)."""
+    """:func:`job_scenario` with the ``--faults`` fields set (:func:`~pgoa_drake.experiments.bench.jobs.with_faults`)."""
     return with_faults(job_scenario(job), faults)
 
 
@@ -63,7 +63,7 @@ def run_job(job: tuple, scenario_of: Callable[[tuple], object] = job_scenario) -
     row = {c: None for c in COLUMNS}
     row.update(kind=kind, planner=planner, seed=seed)
     try:
-        from pgoa_drake.simulation import run_episode
+        from pgoa_drake.experiments.simulation import run_episode
 
         scenario = scenario_of(job)
         with _wall_limit(wall_limit_s):

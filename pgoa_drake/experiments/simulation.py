@@ -21,11 +21,13 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
-from pgoa_drake import metrics, oracle
-from pgoa_drake.sonar import beam_offsets
+from pgoa_drake.experiments import metrics
+
+from pgoa_drake.experiments import oracle
+from pgoa_drake.sensing.sonar import beam_offsets
 from pgoa_drake.planners import make_planner, planner_name
-from pgoa_drake.signals import AuvState, MissionStatus, PlannerDiagnostics, log_view
-from pgoa_drake.scenario import Scenario, obstacle_polygon, resolve_scenario
+from pgoa_drake.experiments.signals import AuvState, MissionStatus, PlannerDiagnostics, log_view
+from pgoa_drake.experiments.scenario import Scenario, obstacle_polygon, resolve_scenario
 from pgoa_drake.systems.auv_plant import AuvPlant
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
 from pgoa_drake.systems.navigation import NavigationEstimate
@@ -34,7 +36,7 @@ from pgoa_drake.systems.mission_manager import MissionManager
 from pgoa_drake.systems.obstacle_classifier import ObstacleClassifier
 from pgoa_drake.systems.return_confirmation import ReturnConfirmation
 from pgoa_drake.systems.planner_system import PlannerSystem
-from pgoa_drake.world import World
+from pgoa_drake.world.obstacles import World
 
 LOGGED_PORTS = {
     # log name: (system name, output port name)

@@ -17,7 +17,7 @@ import shapely
 
 from pgoa_drake import limits as lim
 from pgoa_drake import yaml_check
-from pgoa_drake import world_gen
+from pgoa_drake.world import generation as world_gen
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
@@ -325,7 +325,7 @@ MAX_SEED = lim.MAX_SEED
 
 def check_seed(seed, field: str = "seed", source: str = "<scenario>") -> int:
     """`seed` as an int if it is a valid seed (an integer in [0, 2**63 - 1]: what numpy's
-    generators and :func:`pgoa_drake.scenario_families.generate` take), else ScenarioError.
+    generators and :func:`pgoa_drake.experiments.families.generate` take), else ScenarioError.
     ``pgoa run --seed``, ``pgoa scenario --seed`` and ``pgoa bench --seeds`` all use this rule."""
     try:
         lim.SEED.check(seed, field)

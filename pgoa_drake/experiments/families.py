@@ -1,11 +1,11 @@
 """Seeded families of trap and clutter scenarios, beyond the paper's three maps.
 
-``generate(kind, seed)`` returns a validated :class:`~pgoa_drake.scenario.Scenario` with
+``generate(kind, seed)`` returns a validated :class:`~pgoa_drake.experiments.scenario.Scenario` with
 every obstacle written out (no YAML file needed); the same (kind, seed) gives the same map
 on every machine. ``pgoa scenario --kind NAME --seed N`` prints one as YAML and
 ``pgoa bench --kinds NAME,...`` runs them. Every map is checked before it is returned:
 start and targets keep ``clearance`` (D_s + 10 m) from every obstacle, and the known-map
-oracle (:mod:`pgoa_drake.oracle`) finds a D_s-clear route through the whole mission; a draw
+oracle (:mod:`pgoa_drake.experiments.oracle`) finds a D_s-clear route through the whole mission; a draw
 that fails is redrawn from the same generator.
 
 Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
@@ -44,8 +44,8 @@ from typing import Callable
 import numpy as np
 import shapely
 
-from pgoa_drake import world_gen
-from pgoa_drake.scenario import (PolygonObstacle, Scenario, ScenarioError, StartConfig, VortexObstacle,
+from pgoa_drake.world import generation as world_gen
+from pgoa_drake.experiments.scenario import (PolygonObstacle, Scenario, ScenarioError, StartConfig, VortexObstacle,
                                  WallObstacle, Waypoint, WorldConfig, obstacle_polygon, validate_scenario)
 
 WORLD = (0.0, 0.0, 2000.0, 2000.0)
@@ -317,7 +317,7 @@ def check_map(scenario: Scenario, clearance: float) -> str | None:
     """Why `scenario` is not a valid family map (None if it is): start and targets inside
     the world and `clearance` from every obstacle, and a D_s-clear route through the
     mission on the known map."""
-    from pgoa_drake.oracle import scenario_oracle
+    from pgoa_drake.experiments.oracle import scenario_oracle
 
     polys = [obstacle_polygon(o) for o in scenario.obstacles]
     union = shapely.union_all(polys) if polys else shapely.Polygon()

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from pgoa_drake.config import SonarConfig
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 
 def target_detected(state: np.ndarray, target, ranges: np.ndarray, sonar: SonarConfig,

@@ -7,8 +7,8 @@ import csv
 import math
 from pathlib import Path
 
-from pgoa_drake.bench.jobs import BenchError
-from pgoa_drake.bench.stats import summarise
+from pgoa_drake.experiments.bench.jobs import BenchError
+from pgoa_drake.experiments.bench.stats import summarise
 
 METRIC_COLUMNS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                   "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pgoa_drake import sonar
-from pgoa_drake.signals import Guidance, MissionStatus, PlannerDiagnostics, log_view
+from pgoa_drake.sensing import sonar
+from pgoa_drake.experiments.signals import Guidance, MissionStatus, PlannerDiagnostics, log_view
 
 MODE_COLOURS = {"CRUISE": "tab:blue", "APPROACH": "tab:olive", "AVOID": "tab:green", "GAP": "gold",
                 "DETOUR": "tab:brown", "FOLLOW_WALL": "magenta", "BACKTRACK": "crimson", "ROUTE": "navy"}

@@ -15,9 +15,9 @@ import signal
 import time
 from collections.abc import Callable
 
-from pgoa_drake.bench.episode import run_job
-from pgoa_drake.bench.jobs import BenchError
-from pgoa_drake.bench.tables import COLUMNS
+from pgoa_drake.experiments.bench.episode import run_job
+from pgoa_drake.experiments.bench.jobs import BenchError
+from pgoa_drake.experiments.bench.tables import COLUMNS
 
 EPISODES_PER_WORKER = 10
 """Default episodes a local worker runs before it is replaced: pydrake never frees a Python
@@ -100,7 +100,7 @@ def _exit_how(exitcode) -> str:
 def _import_episode_code() -> None:
     """Pool initializer: pydrake is imported when a worker starts, not inside an episode's
     wall time."""
-    import pgoa_drake.simulation  # noqa: F401
+    import pgoa_drake.experiments.simulation  # noqa: F401
 
 
 def _run_local(jobs, workers: int, on_result: Callable[[dict], None],

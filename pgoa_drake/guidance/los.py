@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from pgoa_drake.config import AuvConfig, LosConfig
-from pgoa_drake.guidance_vector import GuidanceMode
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.guidance.vector import GuidanceMode
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 
 def los_point_heading(position, start, goal, lookahead: float) -> float:

@@ -413,7 +413,7 @@ def scenario_oracle(scenario, polygons=None) -> OraclePath:
     """The oracle path of a *resolved* scenario (its true polygons unless given), inside
     its world's bounds."""
     if polygons is None:
-        from pgoa_drake.scenario import obstacle_polygon
+        from pgoa_drake.experiments.scenario import obstacle_polygon
         polygons = [obstacle_polygon(o) for o in scenario.obstacles]
     frame = world_frame(scenario.world.bounds, scenario.auv.safety_distance)
     return shortest_path(list(polygons) + frame, scenario.start.position, scenario_goals(scenario),
@@ -432,7 +432,7 @@ def episode_oracle_metrics(scenario, polygons, path_length_m: float) -> tuple[di
     except ValueError as e:
         return {"oracle_length_m": math.nan, "path_length_ratio": math.nan,
                 "oracle_error": str(e)}, None
-    from pgoa_drake.metrics import path_length_ratio
+    from pgoa_drake.experiments.metrics import path_length_ratio
 
     return {"oracle_length_m": path.length,
             "path_length_ratio": path_length_ratio(path_length_m, path.length),

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from pgoa_drake.config import NavigationConfig
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 DRIFT_STREAM = 0x6E6176   # 'nav': keys the drift direction and the heading noise apart from the sonar's
 

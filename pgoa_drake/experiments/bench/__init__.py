@@ -22,14 +22,14 @@ Seeds: for ``simple`` and ``dense`` the seed regenerates the random obstacles an
 sonar noise. For ``vortex`` it also perturbs the layout (:func:`vortex_variant`); seed 0
 is the paper's layout, every seed >= 1 (seed 1 included) is a perturbed variant. For a
 generated family (``u_trap``, ``c_trap``, ``spiral``, ``long_wall``, ``gap_barrier``,
-``cluttered``: :mod:`pgoa_drake.scenario_families`) the seed draws the whole map. Seeds
+``cluttered``: :mod:`pgoa_drake.experiments.families`) the seed draws the whole map. Seeds
 1-100 are for tuning, 1001-1300 for reporting (docs/results.md).
 
-The modules: :mod:`~pgoa_drake.bench.jobs` (kinds, options, jobs, each episode's scenario),
-:mod:`~pgoa_drake.bench.episode` (one episode in a worker), :mod:`~pgoa_drake.bench.pool`
-(the local pool and Dask), :mod:`~pgoa_drake.bench.stats` (the summary) and
-:mod:`~pgoa_drake.bench.tables` (the files and the journal); the vortex perturbation is
-:mod:`pgoa_drake.scenario_variants`. This module runs a whole bench and re-exports them.
+The modules: :mod:`~pgoa_drake.experiments.bench.jobs` (kinds, options, jobs, each episode's scenario),
+:mod:`~pgoa_drake.experiments.bench.episode` (one episode in a worker), :mod:`~pgoa_drake.experiments.bench.pool`
+(the local pool and Dask), :mod:`~pgoa_drake.experiments.bench.stats` (the summary) and
+:mod:`~pgoa_drake.experiments.bench.tables` (the files and the journal); the vortex perturbation is
+:mod:`pgoa_drake.experiments.variants`. This module runs a whole bench and re-exports them.
 """
 
 from __future__ import annotations
@@ -42,14 +42,14 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from pgoa_drake.bench.episode import (
+from pgoa_drake.experiments.bench.episode import (
     EpisodeWallTimeout,
     _wall_limit,
     faulted_job_scenario,
     resident_mb,
     run_job,
 )
-from pgoa_drake.bench.jobs import (
+from pgoa_drake.experiments.bench.jobs import (
     EPISODE_WALL_LIMIT_S,
     KINDS,
     BenchError,
@@ -61,7 +61,7 @@ from pgoa_drake.bench.jobs import (
     parse_seeds,
     scenarios_dir,
 )
-from pgoa_drake.bench.pool import (
+from pgoa_drake.experiments.bench.pool import (
     EPISODES_PER_WORKER,
     WALL_LIMIT_GRACE_S,
     WORKER_DIED,
@@ -72,7 +72,7 @@ from pgoa_drake.bench.pool import (
     failed_row,
     hard_limit_s,
 )
-from pgoa_drake.bench.stats import (
+from pgoa_drake.experiments.bench.stats import (
     FAILED_OUTCOMES,
     MEAN_METRICS,
     OUTCOMES,
@@ -81,7 +81,7 @@ from pgoa_drake.bench.stats import (
     summarise,
     t975,
 )
-from pgoa_drake.bench.tables import (
+from pgoa_drake.experiments.bench.tables import (
     COLUMNS,
     JOURNAL,
     KEY_COLUMNS,
@@ -98,7 +98,7 @@ from pgoa_drake.bench.tables import (
     write_csv,
     write_outputs,
 )
-from pgoa_drake.scenario_variants import vortex_variant
+from pgoa_drake.experiments.variants import vortex_variant
 
 __all__ = [
     "COLUMNS",

@@ -1,8 +1,8 @@
 """Episode metrics (docs/design.md sec 4), from logged arrays. One definition for CLI, bench, tests.
 
-The oracle metrics are added by :func:`pgoa_drake.simulation.run_episode` through
-:func:`pgoa_drake.oracle.episode_oracle_metrics`: ``oracle_length_m`` (the known-map shortest
-path keeping D_s, :mod:`pgoa_drake.oracle`), ``path_length_ratio``
+The oracle metrics are added by :func:`pgoa_drake.experiments.simulation.run_episode` through
+:func:`pgoa_drake.experiments.oracle.episode_oracle_metrics`: ``oracle_length_m`` (the known-map shortest
+path keeping D_s, :mod:`pgoa_drake.experiments.oracle`), ``path_length_ratio``
 (:func:`path_length_ratio`) and ``oracle_error`` (None, or the one-line reason the oracle is
 undefined, e.g. a start within D_s of an obstacle; the length and ratio are then NaN,
 ``null`` in ``pgoa run --json``).
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pgoa_drake.vehicle import wrap_angle
+from pgoa_drake.vehicle.kinematics import wrap_angle
 
 OUTCOMES = ("reached", "collision", "timeout", "stuck", "out_of_bounds")
 
@@ -101,7 +101,7 @@ def percentile(values: np.ndarray, q: float) -> float:
 
 def sonar_fault_totals(faults: np.ndarray) -> dict:
     """Totals over the pings of a logged ``sonar_faults`` array (N, 5) (rows [ping, lost,
-    dropped, clutter, biased_out], :data:`pgoa_drake.sonar.FAULT_FIELDS`): each ping counted
+    dropped, clutter, biased_out], :data:`pgoa_drake.sensing.sonar.FAULT_FIELDS`): each ping counted
     once however often the log sampled it, rows before the first ping (-1) left out. A
     ping held between two samples that fell on other pings is not in the log at all."""
     faults = np.asarray(faults, dtype=float).reshape(-1, 5)

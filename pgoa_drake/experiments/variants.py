@@ -19,7 +19,7 @@ def vortex_variant(scenario, seed: int, *, max_tries: int = 50):
     the world bounds. A draw that :func:`validate_scenario` rejects (e.g. the start inside
     the wall) is redrawn from the same rng, up to `max_tries` times (then ScenarioError).
     """
-    from pgoa_drake.scenario import ScenarioError, VortexObstacle, validate_scenario
+    from pgoa_drake.experiments.scenario import ScenarioError, VortexObstacle, validate_scenario
 
     if seed == 0:
         return scenario

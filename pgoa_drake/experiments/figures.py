@@ -25,10 +25,10 @@ KIND_TITLES = {"simple": "simple convex (Sec 5.1, Fig. 13)", "vortex": "vortex (
 
 def run_episodes(kinds, planners, seed: int, duration: float | None, directory: Path) -> dict:
     """(kind, planner) -> Episode, run in this process (a few episodes: no pool needed)."""
-    from pgoa_drake.bench import KINDS
-    from pgoa_drake.scenario import load_scenario, with_overrides
-    from pgoa_drake.scenario_families import generate
-    from pgoa_drake.simulation import run_episode
+    from pgoa_drake.experiments.bench import KINDS
+    from pgoa_drake.experiments.scenario import load_scenario, with_overrides
+    from pgoa_drake.experiments.families import generate
+    from pgoa_drake.experiments.simulation import run_episode
 
     episodes = {}
     for kind in kinds:
@@ -49,7 +49,7 @@ def trajectory_figure(episodes: dict, kind: str, planners, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from pgoa_drake.plotting import episode_extent, plot_episode
+    from pgoa_drake.visualisation.plotting import episode_extent, plot_episode
 
     extent = episode_extent([episodes[kind, p] for p in planners])   # one zoom for every panel
     fig, axes = plt.subplots(1, len(planners), figsize=(6 * len(planners), 6.2), squeeze=False)
@@ -64,7 +64,7 @@ def trajectory_figure(episodes: dict, kind: str, planners, path: Path) -> None:
 
 COSTS = (("path_length_m", "path length [m]"), ("grid_cost", "grid cost [1 m cells visited]"))
 """The two costs of Fig. 16: path length, and the paper's grid cost as we read it
-(:func:`pgoa_drake.metrics.grid_cost`)."""
+(:func:`pgoa_drake.experiments.metrics.grid_cost`)."""
 
 
 def _bars(ax, kinds, planners, value, *, ylabel: str) -> None:
@@ -146,7 +146,7 @@ def make_figures(out, *, kinds=("simple", "vortex", "dense"), planners=("pgoa", 
     """Run the episodes and write the figures, costs.csv and README.md; returns the paths.
     With `bench_dir` (a ``pgoa bench --out`` directory) also ``fig_cost_bench.png`` from
     its summary.csv, over the rows of `kinds`."""
-    from pgoa_drake.bench import KINDS, BenchError, read_table, scenarios_dir
+    from pgoa_drake.experiments.bench import KINDS, BenchError, read_table, scenarios_dir
 
     summary = None
     if bench_dir is not None:   # read before the episodes run: a bad directory fails at once

@@ -1,0 +1,1 @@
+"""Sensors: the forward-looking sonar (Eq 4-6 and its faults) and the navigation estimate."""

@@ -1,0 +1,1 @@
+"""Vehicle models: Eq 1-3 kinematics."""

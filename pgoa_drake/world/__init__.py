@@ -1,0 +1,1 @@
+"""The true world: obstacle geometry (ray casting, clearance) and obstacle generation."""
