@@ -277,7 +277,7 @@ def _cmd_bench(args) -> int:
 
 def _cmd_figures(args) -> int:
     from pgoa_drake.experiments import bench
-    from pgoa_drake.experiments import figures
+    from pgoa_drake.visualisation import figures
     from pgoa_drake.experiments.scenario import ScenarioError
 
     try:

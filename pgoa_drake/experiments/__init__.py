@@ -1,1 +1,1 @@
-"""Running and judging episodes: scenarios and their families, the simulation, metrics, the oracle, the bench and the figures."""
+"""Running and judging episodes: scenarios and their families, the simulation, metrics, the oracle and the bench."""

@@ -1,1 +1,1 @@
-"""Drawing episodes."""
+"""Drawing episodes: the figure of one episode and the paper's figures."""
