@@ -28,6 +28,7 @@ from pgoa_drake.experiments.bench.episode import job_scenario, run_job
 from pgoa_drake.experiments.bench.tables import write_csv
 from pgoa_drake.planners import PLANNERS
 from pgoa_drake.experiments.scenario import validate_scenario
+from pgoa_drake.world.currents import UniformCurrent
 
 OUTCOMES = ("reached", "collision", "timeout", "stuck", "out_of_bounds")
 SONAR_FAULTS = {"noise_std_abs": (0.0, 3.0), "dropout_prob": (0.0, 0.2), "ping_loss_prob": (0.0, 0.1),
@@ -65,7 +66,7 @@ def soak_scenario(job: tuple):
     scenario = dc.replace(scenario, sonar=dc.replace(scenario.sonar, **changes["sonar"]),
                           navigation=dc.replace(scenario.navigation, **changes["navigation"]),
                           start=dc.replace(scenario.start, speed=changes["start_speed"]),
-                          auv=dc.replace(scenario.auv, current=changes["current"]))
+                          current=[UniformCurrent(velocity=changes["current"])])
     validate_scenario(scenario)   # a draw out of bounds is an error row: the draw is wrong
     return scenario
 

@@ -33,8 +33,6 @@ class AuvConfig:
     """Speed commands are clamped to [0, max_speed] [m/s]."""
     dt: float = 0.1
     """Plant update period [s] (Sec 5)."""
-    current: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
-    """Constant water current (vx, vy) [m/s] added to the ground velocity."""
     safety_distance: float = 25.0
     """D_s [m] (Sec 4.3.2b: 5-6 l_o)."""
 
@@ -43,7 +41,6 @@ class AuvConfig:
         "min_turn_radius": lim.positive(10_000.0, "m"), "max_turn_rate_deg": lim.positive(3600.0, "deg/s"),
         "max_acceleration": lim.positive(100.0, "m/s^2"), "max_speed": lim.SPEED,
         "dt": lim.Range(lim.MIN_DT, lim.MAX_DT, "s"),
-        "current": lim.Items(lim.Range(-lim.MAX_SPEED, lim.MAX_SPEED, "m/s"), 2, 2, "components [vx, vy]"),
         "safety_distance": lim.positive(1000.0, "m")}
     """Field bounds (:mod:`pgoa_drake.limits`); the speeds are also at most max_speed."""
 

@@ -21,6 +21,8 @@ MAX_YAML_NODES = 200_000
 """YAML nodes (scalars, lists, mappings) a scenario may have once its aliases are expanded."""
 MAX_OBSTACLES = 1_000
 """Obstacles in a scenario, explicit and random together."""
+MAX_CURRENT_FIELDS = 100
+"""Current fields listed in a scenario."""
 MAX_POLYGON_VERTICES = 10_000
 """Vertices of one polygon obstacle, points of one wall."""
 MAX_TOTAL_VERTICES = 100_000
@@ -40,7 +42,7 @@ MAX_EXTENT = 20_000.0
 MAX_DISTANCE = MAX_EXTENT
 """Every length, radius, distance and thickness [m]: none is longer than the largest world."""
 MAX_SPEED = 50.0
-"""Every speed, and each component of the current [m/s]."""
+"""Every speed, and each component of a uniform current [m/s]."""
 MIN_DT, MAX_DT = 1e-3, 1.0
 """``auv.dt``, the plant step [s]."""
 MIN_PERIOD, MAX_PERIOD = 1e-3, 600.0
@@ -176,6 +178,22 @@ class Maybe:
     def check(self, value, field: str) -> None:
         if value is not None:
             self.bound.check(value, field)
+
+
+@dc.dataclass(frozen=True)
+class Required:
+    """A value that must be given (its default is None), within `bound`; `what` names it."""
+
+    bound: object
+    what: str
+
+    def __str__(self) -> str:
+        return f"required, {self.bound}"
+
+    def check(self, value, field: str) -> None:
+        if value is None:
+            raise FieldError(field, f"is required ({self.what}), {self.bound}")
+        self.bound.check(value, field)
 
 
 @dc.dataclass(frozen=True)

@@ -18,6 +18,7 @@ from pgoa_drake import limits as lim
 from pgoa_drake.cli import main
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PLANNERS
+from pgoa_drake.world.currents import EddyCurrent, ShearCurrent, TidalCurrent, UniformCurrent
 from pgoa_drake.experiments.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
                                  Waypoint, WorldConfig)
 
@@ -54,6 +55,12 @@ SECTIONS = {
     "random_obstacles": (RandomObstacles, lambda kv: f"random_obstacles: {{{kv}}}\n"),
     "obstacles[0]:vortex": (VortexObstacle, lambda kv: f"obstacles:\n  - !VortexObstacle {{{kv}}}\n"),
     "obstacles[0]:wall": (WallObstacle, lambda kv: f"obstacles:\n  - !WallObstacle {{points: {WALL}, {kv}}}\n"),
+    "current[0]:uniform": (UniformCurrent, lambda kv: f"current:\n  - !UniformCurrent {{{kv}}}\n"),
+    "current[0]:shear": (ShearCurrent, lambda kv: f"current:\n  - !ShearCurrent {{{kv}}}\n"),
+    # An eddy needs its core radius: given, unless it is the field under test.
+    "current[0]:eddy": (EddyCurrent, lambda kv: "current:\n  - !EddyCurrent {"
+                        + (kv if kv.startswith("core_radius:") else "core_radius: 50.0, " + kv) + "}\n"),
+    "current[0]:tidal": (TidalCurrent, lambda kv: f"current:\n  - !TidalCurrent {{{kv}}}\n"),
 }
 for _name, _info in PLANNERS.items():
     if not _info.settings:
@@ -104,7 +111,7 @@ def _field_cases():
         prefix = section.split(":")[0]
         for name, bound in cls.BOUNDS.items():
             field = f"{prefix}.{name}" if prefix else name
-            b = bound.bound if isinstance(bound, lim.Maybe) else bound
+            b = bound.bound if isinstance(bound, (lim.Maybe, lim.Required)) else bound
             values = []
             if isinstance(b, lim.Range):
                 values = list(_range_values(b))
@@ -124,6 +131,14 @@ FIELD_CASES = {case_id: (text, [], field, fragment) for case_id, text, field, fr
 
 BOMB_ROW = "[" + ", ".join(["*p"] * 3001) + "]"
 HAND_CASES = {
+    # current fields
+    "eddy_without_radius": (MINIMAL + "current:\n  - !EddyCurrent {centre: [500.0, 500.0], circulation: 3000.0}\n",
+                            [], "current[0].core_radius", "is required"),
+    "current_unknown_kind": (MINIMAL + "current:\n  - !RiverCurrent {speed: 1.0}\n", [], "current[0]", "unknown type tag"),
+    "current_negative_amplitude": (MINIMAL + "current:\n  - !TidalCurrent {amplitude: -0.5}\n", [],
+                                   "current[0].amplitude", "must be >= 0"),
+    "current_nan_velocity": (MINIMAL + "current:\n  - !UniformCurrent {velocity: [.nan, 0.0]}\n", [],
+                             "current[0].velocity[0]", "finite"),
     # cross-field rules
     "start_speed_over_max": (MINIMAL.replace("[180.0, 180.0]}", "[180.0, 180.0], speed: 10.0}")
                              + "auv: {max_speed: 5.0}\n", [], "start.speed", "max_speed"),

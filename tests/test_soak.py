@@ -28,4 +28,4 @@ def test_every_drawn_scenario_is_valid_and_perturbed():
             assert getattr(scenario.sonar, field) == value
         for field, value in changes["navigation"].items():
             assert getattr(scenario.navigation, field) == value
-        assert list(scenario.auv.current) == changes["current"]
+        assert [list(c.velocity) for c in scenario.current] == [changes["current"]]

@@ -43,8 +43,7 @@ def test_speed_follows_command_at_bounded_acceleration():
 
 
 def test_current_is_added_to_ground_velocity():
-    cfg = AuvConfig(current=[0.5, -0.2])
-    x = vehicle.step(np.array([0.0, 0.0, 0.0, 1.0]), 0.0, 1.0, cfg)
+    x = vehicle.step(np.array([0.0, 0.0, 0.0, 1.0]), 0.0, 1.0, AuvConfig(), water=(0.5, -0.2))
     assert x[:2] == pytest.approx([0.15, -0.02])
 
 

@@ -18,6 +18,7 @@ import shapely
 from pgoa_drake import limits as lim
 from pgoa_drake import yaml_check
 from pgoa_drake.world import generation as world_gen
+from pgoa_drake.world.currents import CurrentField
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
@@ -171,6 +172,9 @@ class Scenario:
     mission: list[Waypoint] = dc.field(default_factory=list)
     obstacles: list[Obstacle] = dc.field(default_factory=list)
     random_obstacles: Optional[RandomObstacles] = None
+    current: list[CurrentField] = dc.field(default_factory=list)
+    """The water's motion: the sum of these fields (:mod:`pgoa_drake.world.currents`); empty,
+    still water (the paper)."""
     auv: AuvConfig = dc.field(default_factory=AuvConfig)
     sonar: SonarConfig = dc.field(default_factory=SonarConfig)
     perception: PerceptionConfig = dc.field(default_factory=PerceptionConfig)
@@ -182,6 +186,7 @@ class Scenario:
         "name": lim.Text(), "description": lim.Text(), "seed": lim.SEED,
         "duration": lim.positive(lim.MAX_DURATION, "s"),
         "mission": lim.Each(1, lim.MAX_WAYPOINTS, "waypoints"), "obstacles": lim.Each(0, lim.MAX_OBSTACLES, "obstacles"),
+        "current": lim.Each(0, lim.MAX_CURRENT_FIELDS, "current fields"),
         "random_obstacles": lim.Maybe(lim.Nested())}
     """Field bounds (:mod:`pgoa_drake.limits`); every nested config has its own table."""
 

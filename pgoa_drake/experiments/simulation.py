@@ -34,7 +34,9 @@ from pgoa_drake.systems.navigation import NavigationEstimate
 from pgoa_drake.systems.los_guidance import LosGuidance
 from pgoa_drake.systems.mission_manager import MissionManager
 from pgoa_drake.systems.obstacle_classifier import ObstacleClassifier
+from pgoa_drake.systems.ocean_current import OceanCurrent
 from pgoa_drake.systems.return_confirmation import ReturnConfirmation
+from pgoa_drake.world import currents
 from pgoa_drake.systems.planner_system import PlannerSystem
 from pgoa_drake.world.obstacles import World
 
@@ -92,7 +94,7 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     world = world or world_from_scenario(scenario)
     builder = DiagramBuilder()
     auv_cfg, sonar_cfg = scenario.auv, scenario.sonar
-    plant = builder.AddNamedSystem("auv", AuvPlant(auv_cfg, initial_state(scenario)))
+    plant = builder.AddNamedSystem("auv", AuvPlant(auv_cfg, initial_state(scenario), in_current=bool(scenario.current)))
     sonar = builder.AddNamedSystem("sonar", ForwardLookingSonar(world, sonar_cfg, seed=scenario.seed))
     mission = builder.AddNamedSystem("mission", MissionManager(scenario.mission, sonar_cfg, auv_cfg.dt))
     classifier = builder.AddNamedSystem("classifier", ObstacleClassifier(sonar_cfg, scenario.perception))
@@ -108,6 +110,11 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     # metrics judge the truth.
     ping_pose, state = sonar.GetOutputPort("ping_state"), truth
     systems = {}
+    if scenario.current:
+        water = builder.AddNamedSystem("current", OceanCurrent(scenario.current))
+        builder.Connect(truth, water.GetInputPort("state"))
+        builder.Connect(water.GetOutputPort("water_velocity"), plant.GetInputPort("water_velocity"))
+        systems["current"] = water
     if scenario.navigation.faulty:
         nav = builder.AddNamedSystem("navigation", NavigationEstimate(
             scenario.navigation, auv_cfg.dt, sonar_cfg.ping_period, seed=scenario.seed))
@@ -141,6 +148,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     logged = dict(LOGGED_PORTS)
     if "navigation" in systems:
         logged["navigation_estimate"] = ("navigation", "estimate")
+    if "current" in systems:
+        logged["water_velocity"] = ("current", "water_velocity")
     if "confirmation" in systems:
         logged["returns_rejected"] = ("confirmation", "returns_rejected")
     loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, auv_cfg.dt)
@@ -170,7 +179,7 @@ class EpisodeMonitor:
         self._planner_ctx = s["planner"].GetMyContextFromRoot(root_context)
         auv = built.scenario.auv
         self._radius = 0.5 * auv.length
-        self._top_speed = auv.max_speed + float(np.hypot(*auv.current))
+        self._top_speed = auv.max_speed + currents.peak_speed(built.scenario.current, built.scenario.world.bounds)
         self._next_clearance_t = -math.inf
         self.outcome: str | None = None
 

@@ -29,17 +29,20 @@ def sanitize_commands(heading_rate: float, speed: float, u: float,
     return min(max(heading_rate, -r_max), r_max), min(max(speed, 0.0), config.max_speed)
 
 
-def step(state: np.ndarray, heading_rate: float, speed: float, config: AuvConfig) -> np.ndarray:
+def step(state: np.ndarray, heading_rate: float, speed: float, config: AuvConfig,
+         water=(0.0, 0.0)) -> np.ndarray:
     """One forward-Euler step of Eq 3 over dt: state = [x, y, psi, u].
 
     x += (u cos psi + c_x) dt, y += (u sin psi + c_y) dt, psi += r dt, and u moves toward
     the commanded speed at most max_acceleration * dt (the paper's u = v_c, made causal).
+    (c_x, c_y) = `water` is the water's velocity [m/s] where the AUV is (beyond the paper;
+    :mod:`pgoa_drake.world.currents`): u is the speed through the water.
     """
     x, y, psi, u = state
     r, u_cmd = sanitize_commands(heading_rate, speed, u, config)
     dt = config.dt
     du = min(max(u_cmd - u, -config.max_acceleration * dt), config.max_acceleration * dt)
-    cx, cy = config.current
+    cx, cy = water
     return np.array([
         x + (u * math.cos(psi) + cx) * dt,
         y + (u * math.sin(psi) + cy) * dt,

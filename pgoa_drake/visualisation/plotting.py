@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pgoa_drake.sensing import sonar
+from pgoa_drake.world import currents
 from pgoa_drake.experiments.signals import Guidance, MissionStatus, PlannerDiagnostics, log_view
 
 MODE_COLOURS = {"CRUISE": "tab:blue", "APPROACH": "tab:olive", "AVOID": "tab:green", "GAP": "gold",
@@ -140,6 +141,12 @@ def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
     ax.plot([], [], marker="o", color="tab:red", linestyle="none", label="target (green: done)")
     ax.set_aspect("equal")
     xmin, ymin, xmax, ymax = scenario.world.bounds if extent is None else extent
+    if scenario.current:
+        gx, gy = np.meshgrid(np.linspace(xmin, xmax, 16)[1:-1], np.linspace(ymin, ymax, 16)[1:-1])
+        t_mid = 0.5 * float(log["t"][-1])
+        v = currents.water_velocity(scenario.current, np.stack([gx, gy], axis=-1), t_mid)
+        ax.quiver(gx, gy, v[..., 0], v[..., 1], color="tab:purple", alpha=0.45, width=0.003, zorder=0,
+                  label=f"current at t = {t_mid:.0f} s (peak {np.hypot(v[..., 0], v[..., 1]).max():.2f} m/s)")
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_xlabel("x [m]")
