@@ -129,8 +129,14 @@ class LosConfig:
     """Delta [m] of Eq 44 and 46."""
     heading_gain: float = 1.0
     """Proportional gain from heading error [rad] to heading-rate command [rad/s]."""
+    law: str = "los"
+    """'los': the paper's line of sight (Eq 43-44); 'ilos': integral LOS, which removes the
+    cross-track offset a current leaves (beyond the paper; ``guidance.los.ilos_point_heading``)."""
+    integral_gain: float = 1.0
+    """sigma of integral LOS [-]: weight of the cross-track integral against the error."""
 
-    BOUNDS: ClassVar[dict] = {"lookahead": lim.DISTANCE, "heading_gain": lim.positive(100.0, "1/s")}
+    BOUNDS: ClassVar[dict] = {"lookahead": lim.DISTANCE, "heading_gain": lim.positive(100.0, "1/s"),
+                              "law": lim.OneOf(("los", "ilos")), "integral_gain": lim.at_least(0.0, 100.0)}
 
 
 @dc.dataclass

@@ -93,3 +93,65 @@ def test_los_speed_needs_only_the_guidance_input():
     system.GetInputPort("state").FixValue(ctx, [0.0, 0.0, 0.0, 3.5])
     assert system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0] > 0.0    # turn left to 0.5 rad
     assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 2.0
+
+
+# -- integral LOS (beyond the paper) ---------------------------------------------------
+
+def test_ilos_heading_and_integral_rate_by_hand():
+    # 3 m left of the x axis, Delta 20, sigma 1, y_int 2: psi_d = -atan(5 / 20).
+    psi = guidance.ilos_point_heading((50.0, 3.0), (0.0, 0.0), (100.0, 0.0), 20.0, 1.0, 2.0)
+    assert psi == pytest.approx(-math.atan(5.0 / 20.0))
+    assert guidance.ilos_integral_rate(3.0, 2.0, 20.0, 1.0) == pytest.approx(20.0 * 3.0 / (25.0 + 400.0))
+    # With no integral it is the tangent form of the paper's LOS: the same sign and zero.
+    assert guidance.ilos_point_heading((50.0, 0.0), (0.0, 0.0), (100.0, 0.0), 20.0, 1.0, 0.0) == pytest.approx(0.0)
+
+
+def _track_in_cross_current(law: str, seconds: float = 400.0):
+    """Follow the x axis at 2 m/s in a 0.3 m/s current to +y; the cross-track error over time."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+    from pgoa_drake.systems.auv_plant import AuvPlant
+
+    auv = AuvConfig()
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(AuvPlant(auv, (0.0, 0.0, 0.0, 2.0), in_current=True))
+    los = builder.AddSystem(LosGuidance(auv, LosConfig(law=law)))
+    g = builder.AddSystem(ConstantVectorSource(guidance_vector.point([5000.0, 0.0], [0.0, 0.0], 2.0)))
+    water = builder.AddSystem(ConstantVectorSource([0.0, 0.3]))
+    builder.Connect(plant.GetOutputPort("state"), los.GetInputPort("state"))
+    builder.Connect(g.get_output_port(), los.GetInputPort("guidance"))
+    builder.Connect(los.GetOutputPort("heading_rate_cmd"), plant.GetInputPort("heading_rate_cmd"))
+    builder.Connect(los.GetOutputPort("speed_cmd"), plant.GetInputPort("speed_cmd"))
+    builder.Connect(water.get_output_port(), plant.GetInputPort("water_velocity"))
+    log = LogVectorOutput(plant.GetOutputPort("state"), builder, auv.dt)
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(seconds)
+    data = log.FindLog(sim.get_context())
+    return data.sample_times(), data.data()[1]
+
+
+def test_ilos_converges_onto_the_path_where_los_keeps_an_offset():
+    """Plain LOS settles where asin(eps / Delta) cancels the drift: u sin(alpha) = 0.3, so
+    eps = Delta x 0.15 = 3 m to the left, for ever. Integral LOS brings it under 0.2 m."""
+    t, y_los = _track_in_cross_current("los")
+    _, y_ilos = _track_in_cross_current("ilos")
+    late = t > 300.0
+    assert np.abs(y_los[late] - 20.0 * 0.3 / 2.0).max() < 0.1
+    assert np.abs(y_ilos[late]).max() < 0.2
+
+
+def test_ilos_integral_resets_on_a_new_segment():
+    los = LosGuidance(AuvConfig(), LosConfig(law="ilos"))
+    ctx = los.CreateDefaultContext()
+    los.GetInputPort("state").FixValue(ctx, [50.0, 3.0, 0.0, 2.0])
+    los.GetInputPort("guidance").FixValue(ctx, guidance_vector.point([100.0, 0.0], [0.0, 0.0], 2.0))
+    for _ in range(3):
+        ctx.SetDiscreteState(los.EvalUniquePeriodicDiscreteUpdate(ctx))
+    assert los.integral(ctx) == pytest.approx(3 * 0.1 * 20.0 * 3.0 / 409.0, rel=0.02)
+    los.GetInputPort("guidance").FixValue(ctx, guidance_vector.point([100.0, 50.0], [0.0, 0.0], 2.0))
+    ctx.SetDiscreteState(los.EvalUniquePeriodicDiscreteUpdate(ctx))
+    track = guidance.cross_track((50.0, 3.0), (0.0, 0.0), (100.0, 50.0))
+    assert los.integral(ctx) == pytest.approx(0.1 * guidance.ilos_integral_rate(track[1], 0.0, 20.0, 1.0))
