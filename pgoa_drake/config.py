@@ -8,9 +8,48 @@ can use them. Scenario-level structure (obstacles, mission, planner choice) live
 
 import dataclasses as dc
 import math
-from typing import ClassVar
+from typing import ClassVar, Union
 
 from pgoa_drake import limits as lim
+
+
+@dc.dataclass
+class KinematicModel:
+    """Eq 1-3: the heading rate follows its command at once (the paper's vehicle)."""
+
+    BOUNDS: ClassVar[dict] = {}
+
+
+@dc.dataclass
+class NomotoModel:
+    """First-order Nomoto steering, T dr/dt + r = K delta, with a rate-limited, saturated
+    rudder and an autopilot that turns the heading-rate command into a rudder command
+    (beyond the paper; :mod:`pgoa_drake.vehicle.nomoto`). Fitted to Sec 4.2: the rudder goes
+    from 0 to 35 deg in 3.5 s, and full rudder turns on ``AuvConfig.min_turn_radius``
+    (5 l_o) at any speed, so K = u / (R_turn delta_max). Nomoto's constants scale with
+    speed: T = T' l_o / u. The paper's third figure, a 1-1.5 m deviation from the ideal arc,
+    fits no T': with a full turn commanded at 2 m/s, the distance to the ideal arc's point at
+    the end of the rudder's travel grows with T' only from 0.66 m (T' = 0) to 0.91 m
+    (T' = 2), bounded by the ideal arc's own 0.97 m offset from the line (docs/paper_map.md,
+    Sec 4.2)."""
+
+    time_constant_prime: float = 0.7
+    """T' = T u / l_o [-] (0.7: T = 1.75 s at 2 m/s for a 5 m vehicle; a choice, not a fit)."""
+    max_rudder_deg: float = 35.0
+    """Rudder saturation [deg] (Sec 4.2)."""
+    rudder_rate_deg_s: float = 10.0
+    """Rudder rate limit [deg/s] (Sec 4.2: 0 to 35 deg in about 3.5 s)."""
+    rate_gain: float = 2.0
+    """Autopilot gain on the heading-rate error [-]: delta_cmd = (r_cmd + g (r_cmd - r)) / K,
+    so the rate answers with time constant T / (1 + g) while the rudder is not saturated."""
+
+    BOUNDS: ClassVar[dict] = {"time_constant_prime": lim.positive(100.0), "max_rudder_deg": lim.positive(90.0, "deg"),
+                              "rudder_rate_deg_s": lim.positive(1000.0, "deg/s"), "rate_gain": lim.at_least(0.0, 100.0)}
+
+
+VehicleModel = Union[KinematicModel, NomotoModel]
+"""``auv.model``: untagged or !KinematicModel the paper's kinematics, !NomotoModel the
+steering dynamics."""
 
 
 @dc.dataclass
@@ -35,13 +74,15 @@ class AuvConfig:
     """Plant update period [s] (Sec 5)."""
     safety_distance: float = 25.0
     """D_s [m] (Sec 4.3.2b: 5-6 l_o)."""
+    model: VehicleModel = dc.field(default_factory=KinematicModel)
+    """How the vehicle answers its heading-rate command (:data:`VehicleModel`)."""
 
     BOUNDS: ClassVar[dict] = {
         "length": lim.positive(100.0, "m"), "cruise_speed": lim.SPEED, "avoidance_speed": lim.SPEED,
         "min_turn_radius": lim.positive(10_000.0, "m"), "max_turn_rate_deg": lim.positive(3600.0, "deg/s"),
         "max_acceleration": lim.positive(100.0, "m/s^2"), "max_speed": lim.SPEED,
         "dt": lim.Range(lim.MIN_DT, lim.MAX_DT, "s"),
-        "safety_distance": lim.positive(1000.0, "m")}
+        "safety_distance": lim.positive(1000.0, "m"), "model": lim.Nested()}
     """Field bounds (:mod:`pgoa_drake.limits`); the speeds are also at most max_speed."""
 
     def max_heading_rate(self, speed: float) -> float:

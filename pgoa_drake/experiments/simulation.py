@@ -150,6 +150,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
         logged["navigation_estimate"] = ("navigation", "estimate")
     if "current" in systems:
         logged["water_velocity"] = ("current", "water_velocity")
+    if plant.steered:
+        logged["steering"] = ("auv", "steering")
     if "confirmation" in systems:
         logged["returns_rejected"] = ("confirmation", "returns_rejected")
     loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, auv_cfg.dt)

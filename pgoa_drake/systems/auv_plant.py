@@ -1,42 +1,63 @@
-"""AuvPlant: the Eq 3 kinematics as a discrete-time Drake system."""
+"""AuvPlant: the vehicle model (Eq 3 kinematics, or Nomoto steering) as a discrete-time Drake system."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from pgoa_drake.config import AuvConfig, NomotoModel
 from pgoa_drake.vehicle import kinematics as vehicle
-from pgoa_drake.config import AuvConfig
+from pgoa_drake.vehicle import nomoto
 
 STATE_FIELDS = ("x", "y", "psi", "u")
+STEERING_FIELDS = ("r", "delta")
+"""The extra state of a steering model: heading rate [rad/s], rudder angle [rad]."""
 
 
 class AuvPlant(LeafSystem):
-    """State [x, y, psi, u], updated every ``config.dt`` by :func:`pgoa_drake.vehicle.kinematics.step`.
+    """State [x, y, psi, u] (and with ``config.model`` a :class:`~pgoa_drake.config.NomotoModel`
+    also [r, delta]), updated every ``config.dt`` by :func:`pgoa_drake.vehicle.kinematics.step`
+    or :func:`pgoa_drake.vehicle.nomoto.step`.
 
     Inputs ``heading_rate_cmd`` (1) [rad/s] and ``speed_cmd`` (1) [m/s], and with
     `in_current` ``water_velocity`` (2) [m/s], the water's velocity where the AUV is; output
-    ``state`` (4). Without `in_current` the water is still (the paper).
+    ``state`` (4), and for a steering model ``steering`` (2: r, delta). Without
+    `in_current` the water is still (the paper).
     """
 
     def __init__(self, config: AuvConfig, initial_state=(0.0, 0.0, 0.0, 0.0), in_current: bool = False):
         super().__init__()
         self.config = config
+        self.steered = isinstance(config.model, NomotoModel)
         self._heading_rate = self.DeclareVectorInputPort("heading_rate_cmd", 1)
         self._speed = self.DeclareVectorInputPort("speed_cmd", 1)
         self._water = self.DeclareVectorInputPort("water_velocity", 2) if in_current else None
-        self._state_index = self.DeclareDiscreteState(BasicVector(np.asarray(initial_state, float)))
-        self.DeclareStateOutputPort("state", self._state_index)
+        x0 = np.concatenate([np.asarray(initial_state, float), np.zeros(2 if self.steered else 0)])
+        self._state_index = self.DeclareDiscreteState(BasicVector(x0))
+        if self.steered:
+            ticket = {self.discrete_state_ticket(self._state_index)}
+            self.DeclareVectorOutputPort("state", 4, lambda c, o: o.SetFromVector(self._full(c)[:4]),
+                                         prerequisites_of_calc=ticket)
+            self.DeclareVectorOutputPort("steering", 2, lambda c, o: o.SetFromVector(self._full(c)[4:]),
+                                         prerequisites_of_calc=ticket)
+        else:
+            self.DeclareStateOutputPort("state", self._state_index)
         self.DeclarePeriodicDiscreteUpdateEvent(config.dt, 0.0, self._step)
 
+    def _full(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state_index).get_value()
+
     def _step(self, context, discrete_state):
-        x = context.get_discrete_state(self._state_index).get_value()
+        x = self._full(context)
         r = self._heading_rate.Eval(context)[0]
         u_cmd = self._speed.Eval(context)[0]
         water = (0.0, 0.0) if self._water is None else self._water.Eval(context)
-        discrete_state.set_value(self._state_index, vehicle.step(x, r, u_cmd, self.config, water))
+        new = (nomoto.step(x, r, u_cmd, self.config, self.config.model, water) if self.steered
+               else vehicle.step(x, r, u_cmd, self.config, water))
+        discrete_state.set_value(self._state_index, new)
         return EventStatus.Succeeded()
 
     def set_state(self, context, state) -> None:
-        """Set [x, y, psi, u] in this system's `context`."""
-        context.SetDiscreteState(self._state_index, np.asarray(state, float))
+        """Set [x, y, psi, u] in this system's `context` (a steering model's r and delta to 0)."""
+        x = np.asarray(state, float)
+        context.SetDiscreteState(self._state_index, np.concatenate([x, np.zeros(2)]) if self.steered else x)
