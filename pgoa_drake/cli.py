@@ -92,6 +92,10 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--faults", metavar="SECTION.FIELD=VALUE,...",
                    help="set sonar or navigation fault fields in every episode, e.g. "
                         "sonar.clutter_rate=0.01,sonar.dropout_prob=0.05,navigation.drift_fraction=0.005")
+    b.add_argument("--current", type=float, metavar="PEAK",
+                   help="give every episode a random current (uniform, eddies, a tide) drawn from its "
+                        "seed, peaking at PEAK m/s")
+    b.add_argument("--vehicle", metavar="MODEL", help="vehicle model of every episode: kinematic or nomoto")
     f = sub.add_parser("figures", help="paper-style figures: trajectories (Fig. 13-15), costs (Fig. 16)")
     f.add_argument("--out", required=True, metavar="DIR", help="output directory")
     f.add_argument("--seed", type=int, default=1, help="seed of every episode (default 1)")
@@ -243,6 +247,7 @@ def _cmd_bench(args) -> int:
         kinds, planners, directory = _bench_inputs(args)
         seeds = bench.parse_seeds(args.seeds)
         faults = bench.parse_faults(args.faults)
+        bench.check_conditions(args.current, args.vehicle)
         if args.workers is not None and args.workers < 1:
             raise bench.BenchError(f"--workers: must be >= 1, got {args.workers}")
         if args.scheduler and "://" not in args.scheduler:
@@ -253,7 +258,8 @@ def _cmd_bench(args) -> int:
                                    scheduler=args.scheduler, duration=args.duration,
                                    scenarios=directory, wall_limit_s=args.episode_timeout,
                                    resume=args.resume,
-                                   episodes_per_worker=args.episodes_per_worker, faults=faults)
+                                   episodes_per_worker=args.episodes_per_worker, faults=faults,
+                                   current_peak=args.current, vehicle=args.vehicle)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import bench_faults
+import numpy as np
 import pytest
 
 from pgoa_drake.experiments import bench
@@ -393,12 +394,44 @@ def test_faults_are_set_in_every_episode_and_recorded(tmp_path, capsys):
     faults = bench.parse_faults("sonar.clutter_rate=0.01, sonar.dropout_prob=0.05,navigation.drift_fraction=0.005")
     assert faults == {"sonar": {"clutter_rate": 0.01, "dropout_prob": 0.05}, "navigation": {"drift_fraction": 0.005}}
     job = bench.make_jobs(["u_trap"], ["pgoa"], [3], None)[0]
-    scenario = bench.faulted_job_scenario(faults, job)
+    scenario = bench.conditioned_job_scenario(bench.Conditions(faults), job)
     assert (scenario.sonar.clutter_rate, scenario.sonar.dropout_prob, scenario.navigation.drift_fraction) == \
         (0.01, 0.05, 0.005)
     assert scenario.obstacles == bench.episode_scenario("u_trap", 3, "pgoa").obstacles
     assert main(["bench", *TINY, "--faults", "sonar.ping_loss_prob=0.5", "--out", str(tmp_path)]) == 0
     assert json.loads((tmp_path / "faults.json").read_text()) == {"sonar": {"ping_loss_prob": 0.5}}
+
+
+def test_current_and_vehicle_are_set_in_every_episode_and_recorded(tmp_path, capsys):
+    from pgoa_drake.config import NomotoModel
+    from pgoa_drake.world import currents
+
+    job = bench.make_jobs(["u_trap"], ["pgoa"], [4], None)[0]
+    scenario = bench.conditioned_job_scenario(bench.Conditions({}, 0.5, "nomoto"), job)
+    assert isinstance(scenario.auv.model, NomotoModel)
+    assert currents.peak_speed(scenario.current, scenario.world.bounds) == pytest.approx(0.5)
+    again = bench.conditioned_job_scenario(bench.Conditions({}, 0.5, "nomoto"), job)
+    assert again.current == scenario.current                       # drawn from the seed
+    other = bench.conditioned_job_scenario(bench.Conditions({}, 0.5), bench.make_jobs(["u_trap"], ["pgoa"], [5], None)[0])
+    assert other.current != scenario.current
+    # Sampled densely, the field never exceeds its peak anywhere, at any time.
+    g = np.stack(np.meshgrid(np.linspace(0, 2000, 41), np.linspace(0, 2000, 41)), axis=-1)
+    for t in (0.0, 1000.0, 5000.0):
+        assert np.hypot(*currents.water_velocity(scenario.current, g, t).T).max() <= 0.5 + 1e-9
+    assert main(["bench", *TINY, "--current", "0.3", "--vehicle", "nomoto", "--out", str(tmp_path)]) == 0
+    assert json.loads((tmp_path / "conditions.json").read_text()) == {"current_peak_m_s": 0.3, "vehicle": "nomoto"}
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--current", "0"], "--current: must be > 0 and <= 5 m/s, got 0"),
+    (["--current", "nan"], "--current: must be > 0"),
+    (["--vehicle", "remus"], "--vehicle: must be one of kinematic, nomoto, got 'remus'"),
+])
+def test_bad_current_or_vehicle_refused_in_one_line(argv, message, tmp_path, capsys):
+    assert main(["bench", *TINY, *argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == [f"error: {err.strip()[7:]}"] and message in err
+    assert not (tmp_path / "o").exists()
 
 
 def test_parse_seeds():

@@ -165,3 +165,38 @@ def water_velocity(fields, points, t: float) -> np.ndarray:
 def peak_speed(fields, bounds) -> float:
     """An upper bound [m/s] of the water's speed over the world `bounds` and all times."""
     return float(sum(f.peak_speed(bounds) for f in fields))
+
+
+def random_field(rng: np.random.Generator, bounds, peak: float) -> list:
+    """A random current over the world `bounds` whose speed never exceeds `peak` [m/s]: a
+    uniform drift, one to three Lamb-Oseen eddies of either sense and a tidal ellipse of a
+    2-6 h period (shorter than a real tide, so that it turns within an episode), each with a
+    random share of the peak; all scaled so that :func:`peak_speed` is `peak`."""
+    xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+    size = min(xmax - xmin, ymax - ymin)
+    fields = [UniformCurrent([float(v) for v in rng.uniform(-1.0, 1.0, 2)])]
+    for _ in range(int(rng.integers(1, 4))):
+        core = float(rng.uniform(0.05, 0.2) * size)
+        speed = float(rng.uniform(0.3, 1.0))
+        circulation = speed * 2.0 * math.pi * core / LAMB_OSEEN_PEAK_FACTOR * float(rng.choice([-1.0, 1.0]))
+        fields.append(EddyCurrent([float(rng.uniform(xmin, xmax)), float(rng.uniform(ymin, ymax))],
+                                  circulation, core))
+    fields.append(TidalCurrent(amplitude=float(rng.uniform(0.2, 1.0)), direction_deg=float(rng.uniform(0.0, 360.0)),
+                               minor_ratio=float(rng.uniform(-0.5, 0.5)), period_s=float(rng.uniform(7200.0, 21600.0)),
+                               phase_deg=float(rng.uniform(0.0, 360.0))))
+    return scaled(fields, peak / peak_speed(fields, bounds))
+
+
+def scaled(fields, factor: float) -> list:
+    """`fields` with every speed multiplied by `factor` (positions and sizes kept)."""
+    out = []
+    for f in fields:
+        if isinstance(f, UniformCurrent):
+            out.append(UniformCurrent([factor * v for v in f.velocity]))
+        elif isinstance(f, ShearCurrent):
+            out.append(dc.replace(f, speed=factor * f.speed, shear_rate=factor * f.shear_rate))
+        elif isinstance(f, EddyCurrent):
+            out.append(dc.replace(f, circulation=factor * f.circulation))
+        else:
+            out.append(dc.replace(f, amplitude=factor * f.amplitude))
+    return out

@@ -45,21 +45,25 @@ from pathlib import Path
 from pgoa_drake.experiments.bench.episode import (
     EpisodeWallTimeout,
     _wall_limit,
-    faulted_job_scenario,
+    conditioned_job_scenario,
     resident_mb,
     run_job,
 )
 from pgoa_drake.experiments.bench.jobs import (
     EPISODE_WALL_LIMIT_S,
     KINDS,
+    VEHICLES,
     BenchError,
+    Conditions,
     all_kinds,
+    check_conditions,
     episode_scenario,
     make_jobs,
     parse_faults,
     parse_list,
     parse_seeds,
     scenarios_dir,
+    with_conditions,
 )
 from pgoa_drake.experiments.bench.pool import (
     EPISODES_PER_WORKER,
@@ -116,13 +120,17 @@ __all__ = [
     "WALL_LIMIT_GRACE_S",
     "WORKER_COLUMNS",
     "WORKER_DIED",
+    "VEHICLES",
     "BenchError",
+    "Conditions",
     "EpisodeWallTimeout",
     "Progress",
     "_run_dask",
     "_run_local",
     "_wall_limit",
     "all_kinds",
+    "check_conditions",
+    "conditioned_job_scenario",
     "compare_episodes",
     "csv_row",
     "dask_client",
@@ -134,10 +142,12 @@ __all__ = [
     "make_jobs",
     "mean_ci",
     "memory_growth",
+    "parse_faults",
     "parse_list",
     "parse_seeds",
     "read_table",
     "resident_mb",
+    "with_conditions",
     "run_bench",
     "run_job",
     "run_jobs",
@@ -191,14 +201,19 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               scenarios: str | Path | None = None, progress: bool = True,
               wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False,
               episodes_per_worker: int = EPISODES_PER_WORKER,
-              runner: Callable[[tuple], dict] = run_job, faults: dict | None = None) -> list[dict]:
+              runner: Callable[[tuple], dict] = run_job, faults: dict | None = None,
+              current_peak: float | None = None, vehicle: str | None = None) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
     (run it with the same options). `faults` (:func:`parse_faults`) are set in every
-    episode's scenario, and written to `out`/faults.json."""
-    if faults:
-        runner = functools.partial(runner, scenario_of=functools.partial(faulted_job_scenario, faults))
+    episode's scenario, and written to `out`/faults.json; with `current_peak` [m/s] every
+    episode gets a random current of that peak drawn from its seed, and with `vehicle`
+    that vehicle model (both written to `out`/conditions.json)."""
+    check_conditions(current_peak, vehicle)
+    conditions = Conditions(faults or {}, current_peak, vehicle)
+    if conditions:
+        runner = functools.partial(runner, scenario_of=functools.partial(conditioned_job_scenario, conditions))
     if episodes_per_worker < 1:
         raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     progress = sys.stderr if progress else None
@@ -234,5 +249,7 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
     write_outputs(out, rows)
     if faults:
         (out / "faults.json").write_text(json.dumps(faults, indent=1, sort_keys=True) + "\n")
+    if conditions.summary():
+        (out / "conditions.json").write_text(json.dumps(conditions.summary(), indent=1, sort_keys=True) + "\n")
     (out / JOURNAL).unlink()
     return rows

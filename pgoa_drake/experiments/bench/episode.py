@@ -9,7 +9,7 @@ import sys
 import threading
 from typing import Callable
 
-from pgoa_drake.experiments.bench.jobs import episode_scenario, with_faults
+from pgoa_drake.experiments.bench.jobs import Conditions, episode_scenario, with_conditions
 from pgoa_drake.experiments.bench.tables import COLUMNS, METRIC_COLUMNS
 
 
@@ -47,9 +47,11 @@ def job_scenario(job: tuple):
     return episode_scenario(kind, seed, planner, path=path, text=text, duration=duration)
 
 
-def faulted_job_scenario(faults: dict, job: tuple):
-    """:func:`job_scenario` with the ``--faults`` fields set (:func:`~pgoa_drake.experiments.bench.jobs.with_faults`)."""
-    return with_faults(job_scenario(job), faults)
+def conditioned_job_scenario(conditions: Conditions, job: tuple):
+    """:func:`job_scenario` in the bench's `conditions`: the ``--faults`` fields set
+    (:func:`~pgoa_drake.experiments.bench.jobs.with_faults`), a random current of peak
+    ``--current`` drawn from the job's seed, and the ``--vehicle`` model."""
+    return with_conditions(job_scenario(job), conditions, seed=job[2])
 
 
 def run_job(job: tuple, scenario_of: Callable[[tuple], object] = job_scenario) -> dict:

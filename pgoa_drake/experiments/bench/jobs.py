@@ -3,8 +3,12 @@ episode's scenario."""
 
 from __future__ import annotations
 
+import dataclasses as dc
+import math
 from collections.abc import Iterable
 from pathlib import Path
+
+import numpy as np
 
 KINDS = {"simple": "paper_simple_convex.yaml", "dense": "paper_dense_convex.yaml",
          "vortex": "paper_vortex.yaml"}
@@ -72,8 +76,6 @@ def parse_faults(text: str | None) -> dict[str, dict[str, float]]:
     checked on a default scenario against the fields' bounds (BenchError, one line)."""
     if not text:
         return {}
-    import dataclasses as dc
-
     from pgoa_drake.experiments.scenario import Scenario, ScenarioError, Waypoint, validate_scenario
 
     base = Scenario(mission=[Waypoint()])
@@ -99,10 +101,57 @@ def parse_faults(text: str | None) -> dict[str, dict[str, float]]:
 
 def with_faults(scenario, faults: dict[str, dict[str, float]]):
     """`scenario` with the fields of :func:`parse_faults`'s result set."""
-    import dataclasses as dc
-
     return dc.replace(scenario, **{section: dc.replace(getattr(scenario, section), **fields)
                                    for section, fields in faults.items()})
+
+
+VEHICLES = ("kinematic", "nomoto")
+"""``--vehicle``: the vehicle model of every episode (config.KinematicModel, config.NomotoModel)."""
+MAX_CURRENT_PEAK = 5.0
+"""The largest ``--current`` [m/s]: above the vehicle's top speed nothing is a test of avoidance."""
+
+
+@dc.dataclass(frozen=True)
+class Conditions:
+    """What a bench sets in every episode beyond its kind and seed."""
+
+    faults: dict = dc.field(default_factory=dict)
+    """:func:`parse_faults`'s result."""
+    current_peak: float | None = None
+    """Peak speed [m/s] of a random current drawn from each episode's seed (None: still water)."""
+    vehicle: str | None = None
+    """One of VEHICLES (None: the scenario's own)."""
+
+    def __bool__(self) -> bool:
+        return bool(self.faults) or self.current_peak is not None or self.vehicle is not None
+
+    def summary(self) -> dict:
+        """The conditions other than the faults, for conditions.json."""
+        return {k: v for k, v in (("current_peak_m_s", self.current_peak), ("vehicle", self.vehicle)) if v is not None}
+
+
+def check_conditions(current_peak: float | None, vehicle: str | None) -> None:
+    """BenchError (one line) for a --current or --vehicle out of bounds."""
+    if current_peak is not None and not (math.isfinite(current_peak) and 0.0 < current_peak <= MAX_CURRENT_PEAK):
+        raise BenchError(f"--current: must be > 0 and <= {MAX_CURRENT_PEAK:g} m/s, got {current_peak:g}")
+    if vehicle is not None and vehicle not in VEHICLES:
+        raise BenchError(f"--vehicle: must be one of {', '.join(VEHICLES)}, got '{vehicle}'")
+
+
+def with_conditions(scenario, conditions: Conditions, seed: int):
+    """`scenario` under `conditions`; the current is drawn from (seed, 'curr')."""
+    from pgoa_drake.config import KinematicModel, NomotoModel
+    from pgoa_drake.world import currents
+
+    scenario = with_faults(scenario, conditions.faults)
+    if conditions.current_peak is not None:
+        rng = np.random.default_rng([int(seed), 0x63757272])  # 'curr'
+        scenario = dc.replace(scenario, current=currents.random_field(rng, scenario.world.bounds,
+                                                                      conditions.current_peak))
+    if conditions.vehicle is not None:
+        model = NomotoModel() if conditions.vehicle == "nomoto" else KinematicModel()
+        scenario = dc.replace(scenario, auv=dc.replace(scenario.auv, model=model))
+    return scenario
 
 
 def parse_list(text: str, known: Iterable[str], option: str) -> list[str]:
