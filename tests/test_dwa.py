@@ -71,3 +71,12 @@ def test_single_obstacle_dead_ahead_is_passed():
     assert ep.outcome == "reached" and passed_obstacle(ep)
     assert np.abs(ep.log["state"][:, 0] - 500.0).max() > 30.0 + 20.0
     assert ep.metrics["path_length_ratio"] >= 1.0
+
+
+def test_rollouts_carry_each_point_for_the_time_to_reach_it():
+    from pgoa_drake.planners.dwa import rollouts
+
+    still, _ = rollouts((0.0, 0.0), 0.0, np.array([2.0]), np.array([0.0]), 40.0, 4)
+    moving, _ = rollouts((0.0, 0.0), 0.0, np.array([2.0]), np.array([0.0]), 40.0, 4, drift=(0.0, 0.5))
+    # Points every 10 m through the water, reached after 5, 10, 15, 20 s: carried 2.5 m a point.
+    np.testing.assert_allclose(moving[0] - still[0], [[0.0, 2.5 * k] for k in range(1, 5)])

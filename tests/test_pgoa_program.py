@@ -187,3 +187,32 @@ def test_longest_clear_prefers_the_plan_that_keeps_the_distance_longest():
     assert prediction.longest_clear(d, 25.0) == 3
     assert prediction.longest_clear(d[:3], 25.0) == 2
     assert prediction.longest_clear(np.full((2, 3), 30.0) + [[0.0], [1.0]], 25.0) == 1   # all clear: the wider
+
+
+# -- the current (beyond the paper) ------------------------------------------------------
+
+def test_a_current_carries_the_predicted_points_by_hand():
+    """Straight ahead at 2 m/s, 3 s steps, water at (0, 0.5) m/s: p_k = (6 k, 1.5 k)."""
+    ro = prediction.rollout(np.zeros(4), (0.0, 0.0), 0.0, 2.0, 3.0, drift=(0.0, 0.5))
+    np.testing.assert_allclose(ro.points, [[6.0 * k, 1.5 * k] for k in range(1, 5)])
+    psi, batch = prediction.batch_rollout(np.zeros((2, 4)), (0.0, 0.0), 0.0, 2.0, 3.0, drift=(0.0, 0.5))
+    np.testing.assert_allclose(batch[1], ro.points)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_gradients_with_a_current_match_finite_differences_and_the_slow_path(seed):
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(-0.08, 0.08, 10)
+    obs = rng.uniform(0, 60, (50, 2))
+    drift = np.array([0.3, -0.4])
+    args = (np.array([0.0, 0.0]), 0.3, 2.0, 3.0, np.array([60.0, 20.0]), obs, CostWeights())
+    (J, g), (d, jac) = prediction.cost_constraint_and_gradients(r, *args, drift)
+    eps = 1e-6
+    num_g = [(prediction.cost_and_gradient(r + e, *args, drift)[0]
+              - prediction.cost_and_gradient(r - e, *args, drift)[0]) / (2 * eps) for e in np.eye(10) * eps]
+    assert g == pytest.approx(num_g, rel=1e-5, abs=1e-5)
+    slow, _ = prediction.distance_constraint(r, *args[:4], obs, drift)
+    assert d == pytest.approx(slow)
+    assert not np.allclose(d, prediction.cost_constraint_and_gradients(r, *args)[1][0])   # the current matters
+    costs, clear = prediction.costs_and_clearances(r[None], *args, drift)
+    assert costs[0] == pytest.approx(J) and clear[0] == pytest.approx(d.min())

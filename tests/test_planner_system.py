@@ -6,7 +6,8 @@ import pytest
 from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake.guidance.vector import GuidanceMode
 from pgoa_drake.planners import PLANNERS, default_planner_config, make_planner, planner_name
-from pgoa_drake.planners.base import DIAGNOSTIC_SIZE
+from pgoa_drake.planners.base import DIAGNOSTIC_SIZE, PlanResult
+from pydrake.common.value import AbstractValue
 from pgoa_drake.planners.direct import DirectPlannerConfig
 from pgoa_drake.systems.planner_system import PlannerSystem
 from pgoa_drake.experiments.signals import PlannerDiagnostics
@@ -133,3 +134,31 @@ def test_a_return_newly_inside_l_d_is_replanned_at_the_next_ping(nearest, urgent
 def test_without_the_emergency_reaction_there_is_no_nearest_return_input():
     assert not _pgoa_system(False).HasInputPort("nearest_return")
     assert _pgoa_system(True).HasInputPort("nearest_return")
+
+
+def test_the_velocity_over_ground_is_appended_to_the_planners_state():
+    from pgoa_drake.planners.common import water_estimate
+
+    seen = []
+
+    class Recorder:
+        config = type("C", (), {"replan_period": 1.0})()
+        needs_perception = False
+
+        def initial_memory(self):
+            return None
+
+        def plan(self, t, state, perception, target, memory):
+            seen.append(np.array(state))
+            return PlanResult(guidance_vector.hold(1.0))
+
+    system = PlannerSystem(Recorder(), 1.0, ground_velocity=True)
+    ctx = system.CreateDefaultContext()
+    system.GetInputPort("state").FixValue(ctx, [1.0, 2.0, 0.0, 2.0])
+    system.GetInputPort("target").FixValue(ctx, [10.0, 0.0])
+    system.GetInputPort("perception").FixValue(ctx, AbstractValue.Make(None))
+    system.GetInputPort("ground_velocity").FixValue(ctx, [2.0, 0.3])
+    system.CalcForcedUnrestrictedUpdate(ctx, ctx.Clone().get_mutable_state())
+    np.testing.assert_allclose(seen[-1], [1.0, 2.0, 0.0, 2.0, 2.0, 0.3])
+    np.testing.assert_allclose(water_estimate(seen[-1]), [0.0, 0.3])       # over ground less through water
+    np.testing.assert_allclose(water_estimate(seen[-1][:4]), [0.0, 0.0])

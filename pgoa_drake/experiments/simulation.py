@@ -29,6 +29,7 @@ from pgoa_drake.planners import make_planner, planner_name
 from pgoa_drake.experiments.signals import AuvState, MissionStatus, PlannerDiagnostics, log_view
 from pgoa_drake.experiments.scenario import Scenario, obstacle_polygon, resolve_scenario
 from pgoa_drake.systems.auv_plant import AuvPlant
+from pgoa_drake.systems.dvl import DopplerVelocityLog
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
 from pgoa_drake.systems.navigation import NavigationEstimate
 from pgoa_drake.systems.los_guidance import LosGuidance
@@ -99,7 +100,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     mission = builder.AddNamedSystem("mission", MissionManager(scenario.mission, sonar_cfg, auv_cfg.dt))
     classifier = builder.AddNamedSystem("classifier", ObstacleClassifier(sonar_cfg, scenario.perception))
     if planner_system is None:
-        planner_system = PlannerSystem(make_planner(scenario.planner, scenario), initial_state(scenario)[3])
+        planner_system = PlannerSystem(make_planner(scenario.planner, scenario), initial_state(scenario)[3],
+                                       ground_velocity=bool(scenario.current))
     planner = builder.AddNamedSystem("planner", planner_system)
     los = builder.AddNamedSystem("los_guidance", LosGuidance(auv_cfg, scenario.guidance))
 
@@ -115,6 +117,12 @@ def build_diagram(scenario: Scenario, world: World | None = None,
         builder.Connect(truth, water.GetInputPort("state"))
         builder.Connect(water.GetOutputPort("water_velocity"), plant.GetInputPort("water_velocity"))
         systems["current"] = water
+        if planner.HasInputPort("ground_velocity"):
+            dvl = builder.AddNamedSystem("dvl", DopplerVelocityLog())
+            builder.Connect(truth, dvl.GetInputPort("state"))
+            builder.Connect(water.GetOutputPort("water_velocity"), dvl.GetInputPort("water_velocity"))
+            builder.Connect(dvl.GetOutputPort("ground_velocity"), planner.GetInputPort("ground_velocity"))
+            systems["dvl"] = dvl
     if scenario.navigation.faulty:
         nav = builder.AddNamedSystem("navigation", NavigationEstimate(
             scenario.navigation, auv_cfg.dt, sonar_cfg.ping_period, seed=scenario.seed))

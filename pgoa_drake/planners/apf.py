@@ -145,7 +145,7 @@ class ApfPlanner:
     def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
              memory: ApfMemory) -> PlanResult:
         cfg, auv = self.config, self.ctx.auv
-        x, y, psi, _ = (float(v) for v in state)
+        x, y, psi = (float(v) for v in state[:3])
         obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))
         near = obstacles.near((x, y), cfg.influence_distance)
         pushing = sector_nearest((x, y), near, math.radians(cfg.sector_deg))

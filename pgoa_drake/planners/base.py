@@ -53,7 +53,9 @@ class Planner(Protocol):
     """The contract every planner satisfies (PGOA, APF, PSO, DWA, route, direct), pure Python.
 
     :class:`~pgoa_drake.systems.planner_system.PlannerSystem` wraps one as a LeafSystem: every
-    ``config.replan_period`` it calls ``plan`` with the time, the state [x, y, psi, u], this
+    ``config.replan_period`` it calls ``plan`` with the time, the state [x, y, psi, u] (in a
+    current [x, y, psi, u, vx, vy], with the velocity over ground: read the current with
+    :func:`pgoa_drake.planners.common.water_estimate`, and the first four entries by index), this
     scan's perception (None when ``needs_perception`` is false) and the current target, and
     the memory the previous call returned (``initial_memory()`` the first time). Planners
     get the scan through the perception alone: its obstacles' ``points`` are the returns,

@@ -93,6 +93,17 @@ class PlannerContext:
                                self.sonar.range)
 
 
+def water_estimate(state) -> np.ndarray:
+    """The water's velocity [m/s] as the vehicle can estimate it: the navigation's velocity
+    over ground (a DVL's bottom track, `state` [4:6]) less its velocity through the water
+    along its heading, u (cos psi, sin psi). 0 for a 4-entry state (no velocity over ground:
+    still water)."""
+    s = np.asarray(state, float)
+    if len(s) < 6:
+        return np.zeros(2)
+    return s[4:6] - s[3] * np.array([np.cos(s[2]), np.sin(s[2])])
+
+
 def scan_points(perception) -> np.ndarray:
     """(K, 2) world points of this scan's returns: each perceived obstacle's ``points``,
     placed at the ping's pose (none without a perception)."""

@@ -54,7 +54,7 @@ from pgoa_drake.immutable import Immutable
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
 from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
-                                        point_clearance, remember)
+                                        point_clearance, remember, water_estimate)
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
 
@@ -78,11 +78,14 @@ class DwaPlannerConfig(BaselinePlannerConfig):
     """Arcs closer than this to a remembered return are not admissible [m] (default D_s)."""
     clearance_cap: float = 50.0
     """Clearance beyond this scores the same [m] (default 2 D_s)."""
+    predict_current: bool = False
+    """Arcs are carried by the current estimated from the velocity over ground (beyond Fox et
+    al.; off by default, as PGOA's ``predict_current``)."""
 
     BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | {
         "replan_period": lim.PERIOD, "n_rates": lim.count(1, 1001), "horizon_m": lim.DISTANCE,
         "n_points": lim.count(1, 1000), "alpha": lim.WEIGHT, "beta": lim.WEIGHT, "gamma": lim.WEIGHT,
-        "admissible_clearance": lim.MARGIN, "clearance_cap": lim.DISTANCE}
+        "admissible_clearance": lim.MARGIN, "clearance_cap": lim.DISTANCE, "predict_current": lim.Flag()}
 
     def validate(self, scenario) -> None:
         """FieldError unless horizon_m >= pi R_turn (half a minimum turning circle)."""
@@ -99,11 +102,12 @@ class DwaMemory(Immutable):
 
 
 def rollouts(position, psi: float, speeds: np.ndarray, rates: np.ndarray, horizon_m: float,
-             n_points: int) -> tuple[np.ndarray, np.ndarray]:
+             n_points: int, drift=None) -> tuple[np.ndarray, np.ndarray]:
     """Constant (u, r) arcs from the pose: points (S, n_points, 2) and final headings (S,).
 
-    Sample k is (speeds[k], rates[k]); each covers `horizon_m` metres (a scalar or one per
-    sample), ending at the last point.
+    Sample k is (speeds[k], rates[k]); each covers `horizon_m` metres through the water (a
+    scalar or one per sample), ending at the last point; with the water velocity `drift`
+    [m/s] each point is carried by it for the time taken to reach it (beyond Fox et al.).
     """
     horizon = np.broadcast_to(np.asarray(horizon_m, float), np.shape(speeds))
     s = horizon[:, None] * np.linspace(1.0 / n_points, 1.0, n_points)[None, :]   # arc length (S, n)
@@ -115,6 +119,8 @@ def rollouts(position, psi: float, speeds: np.ndarray, rates: np.ndarray, horizo
     dx = np.where(small[:, None], s * math.cos(psi), (np.sin(psi + dpsi) - math.sin(psi)) / safe)
     dy = np.where(small[:, None], s * math.sin(psi), -(np.cos(psi + dpsi) - math.cos(psi)) / safe)
     pts = np.asarray(position, float)[:2] + np.stack([dx, dy], axis=-1)
+    if drift is not None:
+        pts = pts + (s / speeds[:, None])[..., None] * np.asarray(drift, float)[:2]
     return pts, psi + dpsi[:, -1]
 
 
@@ -144,14 +150,14 @@ class DwaPlanner:
         rates = np.concatenate([unit * auv.max_heading_rate(v) for v in speeds])
         return np.repeat(np.array(speeds, float), len(unit)), rates
 
-    def score(self, position, psi: float, target, speeds, rates, obstacles):
+    def score(self, position, psi: float, target, speeds, rates, obstacles, drift=None):
         """(G, clearance, admissible, rollout points) for each sample."""
         cfg, auv = self.config, self.ctx.auv
-        pts, _ = rollouts(position, psi, speeds, rates, cfg.horizon_m, cfg.n_points)
+        pts, _ = rollouts(position, psi, speeds, rates, cfg.horizon_m, cfg.n_points, drift)
         clear = point_clearance(pts, obstacles).min(axis=1)
         # Heading is judged where the arc is after one replan period (Fox et al.: after the
         # next time interval), clearance over the whole horizon.
-        first, psi_1 = rollouts(position, psi, speeds, rates, 1e-9 + speeds * cfg.replan_period, 1)
+        first, psi_1 = rollouts(position, psi, speeds, rates, 1e-9 + speeds * cfg.replan_period, 1, drift)
         tgt = np.asarray(target, float)[:2]
         end = first[:, 0]
         to_t = np.arctan2(tgt[1] - end[:, 1], tgt[0] - end[:, 0])
@@ -163,13 +169,15 @@ class DwaPlanner:
     def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
              memory: DwaMemory) -> PlanResult:
         cfg, auv = self.config, self.ctx.auv
-        x, y, psi, _ = (float(v) for v in state)
+        x, y, psi = (float(v) for v in state[:3])
         p = np.array([x, y])
         obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))
         near = obstacles.near(p, cfg.horizon_m + cfg.clearance_cap)
         nearest = float(np.hypot(*(near - p).T).min()) if len(near) else math.inf
         speeds, rates = self.window(nearest)
-        g, clear, ok, pts = self.score(p, psi, target, speeds, rates, near)
+        # The same current estimate as PGOA's (none without a velocity over ground).
+        drift = water_estimate(state) if cfg.predict_current and len(state) > 4 else None
+        g, clear, ok, pts = self.score(p, psi, target, speeds, rates, near, drift)
         fallback = 0
         if ok.any():
             k = int(np.argmax(np.where(ok, g, -np.inf)))

@@ -272,7 +272,7 @@ class PsoPlanner:
     def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
              memory: PsoMemory) -> PlanResult:
         cfg, auv, sonar = self.config, self.ctx.auv, self.ctx.sonar
-        x, y, psi, _ = (float(v) for v in state)
+        x, y, psi = (float(v) for v in state[:3])
         p = np.array([x, y])
         tgt = np.asarray(target, float)[:2]
         obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))

@@ -48,7 +48,11 @@ class PlannerState(Immutable):
 
 
 class PlannerSystem(LeafSystem):
-    def __init__(self, planner: Planner, initial_speed: float):
+    """With `ground_velocity`, an input ``ground_velocity`` (2: the velocity over ground [m/s],
+    a DVL's) is appended to the state the planner is given: [x, y, psi, u, vx, vy]
+    (:func:`pgoa_drake.planners.common.water_estimate` reads the current off it)."""
+
+    def __init__(self, planner: Planner, initial_speed: float, ground_velocity: bool = False):
         super().__init__()
         if not isinstance(planner, Planner):
             raise TypeError(f"{type(planner).__name__} does not satisfy the Planner contract (planners.base)")
@@ -56,6 +60,7 @@ class PlannerSystem(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", 4)
         self._perception = self.DeclareAbstractInputPort("perception", AbstractValue.Make(None))
         self._target = self.DeclareVectorInputPort("target", 2)
+        self._ground = self.DeclareVectorInputPort("ground_velocity", 2) if ground_velocity else None
         initial = PlannerState(frozen(guidance_vector.hold(initial_speed)), frozen(np.zeros(DIAGNOSTIC_SIZE)),
                                frozen(np.full(2 * MAX_PREDICTED, np.nan)), planner.initial_memory())
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(initial))
@@ -94,7 +99,7 @@ class PlannerSystem(LeafSystem):
         if previous.urgent_pending:
             return EventStatus.DidNothing()
         nearest = float(self._nearest.Eval(context)[0])
-        if not self.planner.urgent(t, self._state.Eval(context), nearest, previous.memory):
+        if not self.planner.urgent(t, self._navigation(context), nearest, previous.memory):
             return EventStatus.DidNothing()
         return self._replan(context, state, urgent=True)
 
@@ -103,7 +108,7 @@ class PlannerSystem(LeafSystem):
         perception = self._perception.Eval(context) if self.planner.needs_perception else None
         start = time.perf_counter()
         result: PlanResult = self.planner.plan(
-            context.get_time(), self._state.Eval(context), perception, self._target.Eval(context),
+            context.get_time(), self._navigation(context), perception, self._target.Eval(context),
             previous.memory)
         plan_ms = 1e3 * (time.perf_counter() - start)
         replans = previous.replans + 1
@@ -116,6 +121,11 @@ class PlannerSystem(LeafSystem):
                            previous.urgent_replans + urgent, next_replan, urgent)
         state.get_mutable_abstract_state(self._plan_index).set_value(new)
         return EventStatus.Succeeded()
+
+    def _navigation(self, context) -> np.ndarray:
+        """The state the planner is given: [x, y, psi, u], and [vx, vy] over ground if wired."""
+        state = self._state.Eval(context)
+        return state if self._ground is None else np.concatenate([state, self._ground.Eval(context)])
 
     def _calc_guidance(self, context, output):
         output.SetFromVector(self.plan_state(context).guidance)

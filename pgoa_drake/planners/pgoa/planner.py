@@ -30,7 +30,7 @@ from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
-from pgoa_drake.planners.common import PlannerContext, scan_points
+from pgoa_drake.planners.common import PlannerContext, scan_points, water_estimate
 from pgoa_drake.planners.pgoa import modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
@@ -164,6 +164,12 @@ class PgoaPlannerConfig:
     turn_steps: list[int] = dc.field(default_factory=lambda: [1, 2, 3, 5])
     """A hard turn for this many steps, then straight: manoeuvres tried as the program's
     starts and by the emergency fallback (each way) [steps of step_s]."""
+    predict_current: bool = False
+    """Predicted points are carried by the water velocity estimated from the navigation's
+    velocity over ground (beyond the paper; false, the default: the paper's still-water
+    prediction). Off by default because the plan is flown by LOS, which steers out much of
+    the drift the open-loop prediction assumes: on tuning seeds it has not yet helped
+    (docs/results.md, Currents)."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
@@ -195,7 +201,7 @@ class PgoaPlannerConfig:
         "reuse_goal_tolerance": lim.MARGIN, "min_plan_speed": lim.SPEED, "clearance_relax": lim.MARGIN,
         "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
-        "escape_check": lim.Flag(), "arc_min_rate_fraction": lim.FRACTION}
+        "escape_check": lim.Flag(), "predict_current": lim.Flag(), "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
     def validate(self, scenario) -> None:
@@ -306,7 +312,9 @@ class PgoaPlanner:
             g = guidance_vector.point(scene.target, pos, self.auv.cruise_speed)
             return PlanResult(g, self._unsolved(mem, g, t), status=-1, env_type=decision.env, n_obstacles=n_obs,
                               mode=int(mode))
-        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs), mode=int(mode))
+        # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
+        drift = water_estimate(state) if self.config.predict_current and len(state) > 4 else None
+        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift), mode=int(mode))
 
     @staticmethod
     def scene(t, pose, target, near, perception) -> Scene:
@@ -647,7 +655,7 @@ class PgoaPlanner:
         return positions[index], index
 
     # -- the predictive program and the fallbacks ---------------------------------------------
-    def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs) -> PlanResult:
+    def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None) -> PlanResult:
         c, a = self.config, self.auv
         pos, psi = pose[:2], pose[2]
         speed_plan = max(u, c.min_plan_speed)
@@ -668,7 +676,7 @@ class PgoaPlanner:
             position=pos, psi=psi, speed=speed_plan, step_s=c.step_s, goal=np.asarray(decision.goal, float),
             obstacles=near, rate_bound=bound, weights=self.weights,
             min_distance=max(0.0, min(a.safety_distance, current - c.clearance_relax, decision.min_distance)),
-            first_turn=first_turn, first_turn_side=decision.side)
+            first_turn=first_turn, first_turn_side=decision.side, drift=drift)
         cache = mem.cache
         if (c.reuse_plan_s > 0 and cache.rates is not None and cache.solve_goal is not None
                 and t - cache.solve_time < c.reuse_plan_s - 1e-6
@@ -687,7 +695,7 @@ class PgoaPlanner:
             rates, fallback = result.rates, Fallback.NONE
             if c.escape_check:
                 rates, fallback = self._with_room_to_turn(rates, guesses, inputs, wide)
-            ro = rollout(rates, pos, psi, speed_plan, c.step_s)
+            ro = rollout(rates, pos, psi, speed_plan, c.step_s, drift)
             g = self._follow_rates(pos, psi, speed_plan, rates, ro.points, decision.goal, bound)
             mem = dc.replace(mem, cache=SolveCache(rates, g, t, t, inputs.goal))
             return PlanResult(g, mem, status=result.status, fallback=fallback, env_type=decision.env,
@@ -702,12 +710,13 @@ class PgoaPlanner:
         p = inputs
         needed = p.min_distance - program.FEASIBILITY_TOLERANCE
         radius = self.auv.min_turn_radius
-        if prediction.escape_clearances(rates, p.position, p.psi, p.speed, p.step_s, radius, wide)[0] >= needed:
+        if prediction.escape_clearances(rates, p.position, p.psi, p.speed, p.step_s, radius, wide,
+                                        drift=p.drift)[0] >= needed:
             return rates, Fallback.NONE
         options = np.array(guesses)
         costs, clear = costs_and_clearances(options, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles,
-                                            p.weights)
-        room = prediction.escape_clearances(options, p.position, p.psi, p.speed, p.step_s, radius, wide)
+                                            p.weights, p.drift)
+        room = prediction.escape_clearances(options, p.position, p.psi, p.speed, p.step_s, radius, wide, drift=p.drift)
         ok = (clear >= needed) & (room >= needed)
         if not ok.any():
             return rates, Fallback.NONE
@@ -737,10 +746,10 @@ class PgoaPlanner:
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
         candidates += program.turns_then_straight(n, bound, c.turn_steps)
         _, distances = prediction.predicted_distances(np.array(candidates), pos, psi, speed, c.step_s,
-                                                      inputs.obstacles)
+                                                      inputs.obstacles, inputs.drift)
         best = candidates[prediction.longest_clear(distances, needed) if c.emergency_rank == "longest_clear"
                           else int(np.argmax(distances.min(axis=1)))]
-        ro = rollout(best, pos, psi, speed, c.step_s)
+        ro = rollout(best, pos, psi, speed, c.step_s, inputs.drift)
         g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound)
         return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,
                           predicted=ro.points, **failed)

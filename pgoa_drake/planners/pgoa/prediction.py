@@ -8,7 +8,10 @@ a smooth function of them with a cheap exact gradient.
 
 Prediction (Eq 3 with a midpoint heading, second-order accurate for large h):
     psi_k = psi_0 + h sum_{j<k} r_j,   psibar_k = psi_k + h r_k / 2,
-    p_{k+1} = p_k + u h (cos psibar_k, sin psibar_k),   k = 0 .. N-1.
+    p_{k+1} = p_k + u h (cos psibar_k, sin psibar_k) + h c,   k = 0 .. N-1,
+with c the estimated water velocity (`drift`, beyond the paper; 0 in still water). The
+current does not depend on the rates, so it shifts the points and leaves every gradient
+as it is.
 """
 
 from __future__ import annotations
@@ -35,13 +38,23 @@ class Rollout:
     """psi_N."""
 
 
-def rollout(rates: np.ndarray, position, psi0: float, u: float, h: float) -> Rollout:
-    """Predicted positions for heading rates `rates` (Eq 3, midpoint heading)."""
+def drift_offsets(n: int, h: float, drift) -> np.ndarray | float:
+    """(n, 2) displacement by the water after each of n steps of h seconds: h c (k + 1);
+    0.0 when `drift` is None (still water)."""
+    if drift is None:
+        return 0.0
+    return h * np.arange(1, n + 1)[:, None] * np.asarray(drift, float)[None, :2]
+
+
+def rollout(rates: np.ndarray, position, psi0: float, u: float, h: float, drift=None) -> Rollout:
+    """Predicted positions for heading rates `rates` (Eq 3, midpoint heading), carried by
+    the water velocity `drift` [m/s] (None: still water)."""
     r = np.asarray(rates, float)
     psi = psi0 + h * np.concatenate([[0.0], np.cumsum(r)])
     psi_bar = psi[:-1] + 0.5 * h * r
     steps = u * h * np.column_stack([np.cos(psi_bar), np.sin(psi_bar)])
-    return Rollout(psi_bar, np.asarray(position, float)[:2] + np.cumsum(steps, axis=0), float(psi[-1]))
+    points = np.asarray(position, float)[:2] + np.cumsum(steps, axis=0) + drift_offsets(len(r), h, drift)
+    return Rollout(psi_bar, points, float(psi[-1]))
 
 
 def rates_towards(goal, position, psi0: float, u: float, h: float, n: int, bound: float) -> np.ndarray:
@@ -151,7 +164,7 @@ def area_term(d: np.ndarray, w: CostWeights):
 
 
 def cost_and_gradient(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                      goal: np.ndarray, obstacles: np.ndarray, w: CostWeights):
+                      goal: np.ndarray, obstacles: np.ndarray, w: CostWeights, drift=None):
     """Eq 28: sum over the horizon of the squared weight functions, and its gradient.
 
     f_s (Eq 22) keeps predicted points off the obstacles, f_z (Eq 23) penalises heading
@@ -159,11 +172,11 @@ def cost_and_gradient(rates: np.ndarray, position, psi0: float, u: float, h: flo
     (normalised by the horizon length), f_a (Eq 27/29) prices the avoidance zone each
     predicted point is in. Returns (J, dJ/dr).
     """
-    return cost_constraint_and_gradients(rates, position, psi0, u, h, goal, obstacles, w)[0]
+    return cost_constraint_and_gradients(rates, position, psi0, u, h, goal, obstacles, w, drift)[0]
 
 
 def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                                  goal: np.ndarray, obstacles: np.ndarray, w: CostWeights):
+                                  goal: np.ndarray, obstacles: np.ndarray, w: CostWeights, drift=None):
     """((J, dJ/dr), (d, dd/dr)): the cost of :func:`cost_and_gradient` and the distances of
     :func:`distance_constraint` from one rollout and one distance computation.
 
@@ -179,6 +192,9 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     cos, sin = np.cos(psi_bar), np.sin(psi_bar)
     px = position[0] + uh * np.cumsum(cos)
     py = position[1] + uh * np.cumsum(sin)
+    if drift is not None:
+        steps = h * np.arange(1, n + 1)
+        px, py = px + steps * drift[0], py + steps * drift[1]
     if len(obstacles):
         dx = px[:, None] - obstacles[None, :, 0]
         dy = py[:, None] - obstacles[None, :, 1]
@@ -210,22 +226,23 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     return (float(J), grad), (d, np.tril(jac))
 
 
-def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float,
+                  drift=None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`rollout` of each row of `rates` (G, N) at once: the headings psi_0 .. psi_N
     (G, N + 1) and the predicted points (G, N, 2)."""
     g = rates.shape[0]
     psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(rates, axis=1)], axis=1)
     psi_bar = psi[:, :-1] + 0.5 * h * rates
     steps = u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
-    return psi, np.asarray(position, float)[:2] + np.cumsum(steps, axis=1)
+    return psi, np.asarray(position, float)[:2] + np.cumsum(steps, axis=1) + drift_offsets(rates.shape[1], h, drift)
 
 
 def predicted_distances(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                        obstacles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                        obstacles: np.ndarray, drift=None) -> tuple[np.ndarray, np.ndarray]:
     """For each row of `rates` (G, N): the predicted points (G, N, 2) and each one's distance
     to the nearest obstacle point (G, N; inf with none)."""
     r = np.atleast_2d(np.asarray(rates, float))
-    _, points = batch_rollout(r, position, psi0, u, h)
+    _, points = batch_rollout(r, position, psi0, u, h, drift)
     d, _ = nearest_distances(points.reshape(-1, 2), obstacles)
     return points, d.reshape(r.shape)
 
@@ -242,12 +259,13 @@ def longest_clear(distances: np.ndarray, needed: float) -> int:
 
 
 def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                         goal: np.ndarray, obstacles: np.ndarray, w: CostWeights) -> tuple[np.ndarray, np.ndarray]:
+                         goal: np.ndarray, obstacles: np.ndarray, w: CostWeights,
+                         drift=None) -> tuple[np.ndarray, np.ndarray]:
     """Eq 28's cost (as :func:`cost_and_gradient`, without the gradient) and the smallest
     predicted distance to an obstacle, for each row of `rates` (G, N) at once: (G,), (G,)."""
     r = np.atleast_2d(np.asarray(rates, float))
     n = r.shape[1]
-    points, d = predicted_distances(r, position, psi0, u, h, obstacles)
+    points, d = predicted_distances(r, position, psi0, u, h, obstacles, drift)
     s, _ = safety_term(d, w)
     a, _ = area_term(d, w)
     scale = max(u * h * n, 1e-6)
@@ -280,19 +298,19 @@ def turning_circle_clearances(positions, headings, radius: float, obstacles: np.
 
 
 def escape_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float, radius: float,
-                      obstacles: np.ndarray, n_points: int = 16) -> np.ndarray:
+                      obstacles: np.ndarray, n_points: int = 16, drift=None) -> np.ndarray:
     """For each row of `rates` (G, N): the larger, over the two sides, of the smallest
     distance from a full turning circle of `radius`, tangent to the predicted pose at the
     end of the horizon, to an obstacle point (inf with none). A plan whose end keeps the
     safety distance on such a circle leaves the AUV a way to turn round and loiter."""
     r = np.atleast_2d(np.asarray(rates, float))
-    psi, points = batch_rollout(r, position, psi0, u, h)
+    psi, points = batch_rollout(r, position, psi0, u, h, drift)
     return turning_circle_clearances(points[:, -1], psi[:, -1], radius, obstacles, n_points).max(axis=1)
 
 
 def distance_constraint(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                        obstacles: np.ndarray):
+                        obstacles: np.ndarray, drift=None):
     """Sec 4.3.2b: distance of each predicted point to the nearest obstacle, and d d / d r."""
-    ro = rollout(rates, position, psi0, u, h)
+    ro = rollout(rates, position, psi0, u, h, drift)
     d, dgrad = nearest_distances(ro.points, obstacles)
     return d, row_jacobian(dgrad, ro, u, h)

@@ -61,6 +61,8 @@ class ProgramInput:
     first_turn: float = 0.0
     """Constraint (c): side * r_0 >= first_turn (0 = none); side is sign(first_turn_side)."""
     first_turn_side: int = 0
+    drift: np.ndarray | None = None
+    """The estimated water velocity [m/s] the predicted points are carried by (None: still water)."""
 
 
 @dc.dataclass(frozen=True)
@@ -101,7 +103,7 @@ def _constraint_with_autodiff(fun):
 def evaluate(rates: np.ndarray, p: ProgramInput) -> tuple[float, np.ndarray]:
     """Eq 28 at `rates`: (J, dJ/dr)."""
     return prediction.cost_and_gradient(rates, p.position, p.psi, p.speed, p.step_s, p.goal,
-                                        p.obstacles, p.weights)
+                                        p.obstacles, p.weights, p.drift)
 
 
 class _LastCall:
@@ -142,7 +144,7 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     lo, hi = bounds(p, n)
     guesses = [np.clip(np.asarray(g, float), lo, hi) for g in initial_guesses]
     costs, clear = prediction.costs_and_clearances(np.array(guesses), p.position, p.psi, p.speed, p.step_s,
-                                                   p.goal, p.obstacles, p.weights)
+                                                   p.goal, p.obstacles, p.weights, p.drift)
     ok = clear >= p.min_distance - FEASIBILITY_TOLERANCE
     k = int(np.flatnonzero(ok)[np.argmin(costs[ok])]) if ok.any() else int(np.argmax(clear))
     x0, initial_cost, start_feasible = guesses[k], float(costs[k]), bool(ok[k])
@@ -151,7 +153,7 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     r = prog.NewContinuousVariables(n, "r")
     prog.AddBoundingBoxConstraint(lo, hi, r)
     both = _LastCall(lambda v: prediction.cost_constraint_and_gradients(
-        v, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles, p.weights))
+        v, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles, p.weights, p.drift))
     prog.AddCost(_with_autodiff(lambda v: both(v)[0]), r)
     if len(p.obstacles):
         prog.AddConstraint(_constraint_with_autodiff(lambda v: both(v)[1]), np.full(n, p.min_distance),
@@ -215,5 +217,5 @@ def clearance(rates: np.ndarray, p: ProgramInput) -> float:
     """Smallest distance from the predicted points at `rates` to an obstacle point."""
     if not len(p.obstacles):
         return np.inf
-    d, _ = prediction.distance_constraint(rates, p.position, p.psi, p.speed, p.step_s, p.obstacles)
+    d, _ = prediction.distance_constraint(rates, p.position, p.psi, p.speed, p.step_s, p.obstacles, p.drift)
     return float(d.min())
