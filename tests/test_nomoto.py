@@ -86,7 +86,7 @@ def test_plant_through_context_reports_state_and_steering():
     assert math.degrees(expected[5]) == pytest.approx(10.0)                       # 1 s of rudder travel
 
 
-def test_a_paper_scenario_on_the_nomoto_plant_logs_its_steering():
+def test_an_episode_on_the_nomoto_plant_logs_its_steering_within_the_rudder_limits():
     text = """
 start: {position: [500.0, 500.0], psi_deg: 0.0}
 mission:
