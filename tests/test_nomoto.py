@@ -101,3 +101,14 @@ obstacles:
     assert np.abs(np.degrees(ep.log["steering"][:, 1])).max() <= 35.0 + 1e-9
     assert np.abs(np.diff(np.degrees(ep.log["steering"][:, 1]))).max() <= 10.0 * AUV.dt + 1e-9
     assert ep.outcome != "collision"
+
+
+@pytest.mark.parametrize("name", ["paper_simple_convex", "paper_dense_convex", "paper_vortex"])
+def test_the_paper_scenarios_are_reached_on_the_nomoto_plant(name):
+    """PGOA plans with arcs and the kinematic bound; the steering lag must not cost it D_s - 1 m."""
+    from pgoa_drake.experiments.scenario import load_scenario
+
+    scenario = load_scenario(f"scenarios/{name}.yaml")
+    ep = run_episode(dc.replace(scenario, auv=dc.replace(scenario.auv, model=NomotoModel())))
+    assert ep.outcome == "reached"
+    assert ep.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
