@@ -49,7 +49,7 @@ def main(argv: list[str]) -> int:
         rows += [r for r in bench.read_table(path) if r["seed"] in seeds]
     planners = sorted({r["planner"] for r in rows}, key=lambda name: (name != args.planner, name))
     header = ["| kind | planner | n | reached | collision | timeout | other | min clearance m | "
-              f"< D_s - 2 m |", "|---|---|---|---|---|---|---|---|---|"]
+              "< D_s - 2 m |", "|---|---|---|---|---|---|---|---|---|"]
     print("\n".join(header))
     for kind in sorted({r["kind"] for r in rows}):
         for planner in planners:
