@@ -247,7 +247,6 @@ def _cmd_bench(args) -> int:
         kinds, planners, directory = _bench_inputs(args)
         seeds = bench.parse_seeds(args.seeds)
         faults = bench.parse_faults(args.faults)
-        bench.check_conditions(args.current, args.vehicle)
         if args.workers is not None and args.workers < 1:
             raise bench.BenchError(f"--workers: must be >= 1, got {args.workers}")
         if args.scheduler and "://" not in args.scheduler:

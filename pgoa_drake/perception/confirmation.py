@@ -51,14 +51,19 @@ def return_polyline(points: np.ndarray, d_b: float) -> tuple[np.ndarray, np.ndar
     return a, b, ends
 
 
+def segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of `points` to the pieces a-b, all broadcast together (..., 2) -> (...)."""
+    ab = b - a
+    length2 = np.maximum((ab * ab).sum(axis=-1), 1e-12)
+    ap = points - a
+    s = np.clip((ap * ab).sum(axis=-1) / length2, 0.0, 1.0)
+    foot = a + s[..., None] * ab
+    return np.sqrt(((points - foot) ** 2).sum(axis=-1))
+
+
 def distances_to_polyline(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(n, s) distance of each of `points` (n, 2) to each piece a[k]-b[k]."""
-    ab = b - a                                                   # (s, 2)
-    length2 = np.maximum((ab * ab).sum(axis=1), 1e-12)
-    ap = points[:, None, :] - a[None, :, :]                      # (n, s, 2)
-    s = np.clip((ap * ab).sum(axis=2) / length2, 0.0, 1.0)
-    foot = a[None, :, :] + s[..., None] * ab[None, :, :]
-    return np.sqrt(((points[:, None, :] - foot) ** 2).sum(axis=2))
+    return segment_distances(points[:, None, :], a[None, :, :], b[None, :, :])
 
 
 def confirmed(points: np.ndarray, ranges: np.ndarray, history: np.ndarray, d_b: float,
@@ -71,19 +76,39 @@ def confirmed(points: np.ndarray, ranges: np.ndarray, history: np.ndarray, d_b: 
     j0 - beam_window <= i <= j1 + beam_window: near the sonar, where beams are dense, the
     distance alone would let a spurious return confirm from any other nearby. With k = 0
     every return is confirmed.
+
+    Only the pieces that can qualify are measured (this runs at every ping): for beam i, the
+    returns of beams i - beam_window .. i + beam_window and the links that start at beams
+    i - beam_window - MAX_LINK_SPAN .. i + beam_window.
     """
     keep = ~np.isnan(points[:, 0])
     if not keep.any():
         return keep
     beams = np.flatnonzero(keep)
     tol = tolerances(ranges[beams], distance, range_fraction)
+    n = len(points)
+    offsets = np.arange(-(beam_window + MAX_LINK_SPAN), beam_window + 1)
+    start = beams[:, None] + offsets[None, :]                               # (m, K) candidate beams
+    inside = (start >= 0) & (start < n)
+    start = np.clip(start, 0, n - 1)
+    here = points[beams][:, None, :]
     ok = np.ones(len(beams), bool)
     for previous in history:
         if not np.isfinite(previous).any():         # not yet filled: nothing confirms
             return np.zeros_like(keep)
-        a, b, ends = return_polyline(previous, d_b)
-        near = (beams[:, None] >= ends[None, :, 0] - beam_window) & (beams[:, None] <= ends[None, :, 1] + beam_window)
-        d = np.where(near, distances_to_polyline(points[beams], a, b), np.inf)
+        _, _, ends = return_polyline(previous, d_b)
+        joined = np.full(n, -1)
+        link = ends[:, 0] != ends[:, 1]
+        joined[ends[link, 0]] = ends[link, 1]
+        a = previous[start]                                                 # (m, K, 2)
+        has = inside & ~np.isnan(a[..., 0])
+        a = np.where(has[..., None], a, 0.0)
+        point_ok = has & (np.abs(offsets) <= beam_window)[None, :]
+        to = joined[start]
+        link_ok = has & (to >= 0) & (offsets <= beam_window)[None, :] & (to >= beams[:, None] - beam_window)
+        b = np.where(link_ok[..., None], previous[np.maximum(to, 0)], a)
+        d = np.minimum(np.where(point_ok, segment_distances(here, a, a), np.inf),
+                       np.where(link_ok, segment_distances(here, a, b), np.inf))
         ok &= d.min(axis=1) <= tol
     out = np.zeros_like(keep)
     out[beams[ok]] = True
