@@ -28,9 +28,8 @@ def gain_and_time_constant(model: NomotoModel, auv: AuvConfig, u: float) -> tupl
     return u / (auv.min_turn_radius * math.radians(model.max_rudder_deg)), model.time_constant_prime * auv.length / u
 
 
-def rudder_command(r_cmd: float, r: float, model: NomotoModel, auv: AuvConfig, u: float) -> float:
+def rudder_command(r_cmd: float, r: float, model: NomotoModel, k: float) -> float:
     """The autopilot: delta_cmd = (r_cmd + g (r_cmd - r)) / K, within the rudder's limits [rad]."""
-    k, _ = gain_and_time_constant(model, auv, u)
     limit = math.radians(model.max_rudder_deg)
     return min(max((r_cmd + model.rate_gain * (r_cmd - r)) / k, -limit), limit)
 
@@ -45,7 +44,7 @@ def step(state: np.ndarray, heading_rate: float, speed: float, auv: AuvConfig, m
     dt = auv.dt
     k, t_const = gain_and_time_constant(model, auv, u)
     max_step = math.radians(model.rudder_rate_deg_s) * dt
-    target = rudder_command(r_cmd, r, model, auv, u)
+    target = rudder_command(r_cmd, r, model, k)
     delta = delta + min(max(target - delta, -max_step), max_step)
     r_new = k * delta + (r - k * delta) * math.exp(-dt / t_const)
     du = min(max(u_cmd - u, -auv.max_acceleration * dt), auv.max_acceleration * dt)

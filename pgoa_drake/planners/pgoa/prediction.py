@@ -193,8 +193,8 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     px = position[0] + uh * np.cumsum(cos)
     py = position[1] + uh * np.cumsum(sin)
     if drift is not None:
-        steps = h * np.arange(1, n + 1)
-        px, py = px + steps * drift[0], py + steps * drift[1]
+        carried = drift_offsets(n, h, drift)
+        px, py = px + carried[:, 0], py + carried[:, 1]
     if len(obstacles):
         dx = px[:, None] - obstacles[None, :, 0]
         dy = py[:, None] - obstacles[None, :, 1]
