@@ -57,7 +57,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
     run.add_argument("--kind", metavar="KIND", help="a bench kind instead of a file: the episode "
                      "'pgoa bench' runs for it at --seed (default 1): simple, dense, vortex, or a generated "
-                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered)")
+                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered, narrow_gaps)")
     run.add_argument("--planner", help="planner name, overriding the scenario's")
     run.add_argument("--seed", type=int, help="seed for random obstacles and sonar noise")
     run.add_argument("--duration", type=float, help="simulated time limit [s], overriding the scenario's")
@@ -73,7 +73,7 @@ def _parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run many episodes (kinds x planners x seeds) and summarise them")
     b.add_argument("--kinds", default="simple,dense,vortex",
                    help="comma list of simple, dense, vortex and the generated families u_trap, c_trap, "
-                   "spiral, long_wall, gap_barrier, cluttered")
+                   "spiral, long_wall, gap_barrier, cluttered, narrow_gaps")
     b.add_argument("--planners", default="pgoa,apf,pso,dwa", help="comma list of planner names")
     b.add_argument("--seeds", default="1-100", help="seeds, e.g. 1-100 or 1,3,5-7")
     b.add_argument("--workers", type=int, help="local worker processes (default: the CPU count)")

@@ -49,6 +49,11 @@ def test_the_families_are_what_they_say():
     walls = [obstacle_polygon(o) for o in barrier.obstacles[:2]]
     span = shapely.union_all(walls).bounds
     assert min(span[0], span[1]) <= 0.0 + 1e-6 or max(span[2], span[3]) >= 2000.0 - 1e-6
+    for seed in (1, 2, 3):    # two barriers, each with one clear gap of 55-80 m
+        walls = [obstacle_polygon(o) for o in generate("narrow_gaps", seed).obstacles[:4]]
+        for a, b in (walls[:2], walls[2:]):
+            assert 55.0 - 1e-6 <= a.distance(b) <= 80.0 + 1e-6
+        assert walls[0].distance(walls[2]) >= 139.0   # 150 m x cos(tilt) less a 10 m wall at least
 
 
 def test_same_seed_same_map_other_seed_other_map():

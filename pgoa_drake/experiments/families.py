@@ -19,9 +19,13 @@ Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
   mouth facing any way, 1.1-1.8 turns; a ``detect`` target at its centre, then a next
   target anywhere.
 - ``long_wall``: a wall of 600-1500 m across the route, slightly bent, with none, one or two
-  gaps of 80-150 m.
-- ``gap_barrier``: a barrier across the whole world with one gap of 80-150 m, 200-700 m off
+  gaps of 90-160 m.
+- ``gap_barrier``: a barrier across the whole world with one gap of 90-160 m, 200-700 m off
   the straight line.
+- ``narrow_gaps``: two barriers across the whole world, 150-250 m apart, each with one gap
+  of 55-80 m (between 2 D_s and 2 (D_s + safety_margin)): the first within 30 m of where
+  the straight line crosses it, the second 100-250 m further towards the target's side, so
+  the way bends between them; in any of four orientations.
 - ``cluttered``: a band across the world of hundreds of posts 5-15 m across, placed by a
   cellular automaton on a 70 m grid (the method of the BARN mobile-robot benchmark, scaled
   by about 100), 2 x 2 posts 35 m apart in each occupied cell: neighbouring posts are
@@ -196,9 +200,12 @@ def long_wall(rng: np.random.Generator) -> Layout:
     return Layout(walls, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
 
 
-def _split_with_gaps(rng: np.random.Generator, line: np.ndarray, n_gaps: int, centres=None) -> list:
-    """The polyline `line` as walls, with `n_gaps` gaps of 80-150 m cut out (at the given
-    arc-length `centres`, else at random ones at least 150 m from the ends)."""
+def _split_with_gaps(rng: np.random.Generator, line: np.ndarray, n_gaps: int, centres=None,
+                     widths: tuple[float, float] = (80.0, 150.0)) -> list:
+    """The polyline `line` as walls, with `n_gaps` gaps cut out (at the given arc-length
+    `centres`, else at random ones at least 150 m from the ends). Each cut is a draw from
+    `widths` [m] plus the wall's thickness, and the walls' ends are flat: the clear width
+    between them is the draw plus the thickness (90-160 m for the default)."""
     seg = np.hypot(*np.diff(line, axis=0).T)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     total = float(s[-1])
@@ -206,7 +213,7 @@ def _split_with_gaps(rng: np.random.Generator, line: np.ndarray, n_gaps: int, ce
         centres = sorted(rng.uniform(150.0, total - 150.0, n_gaps))
     cuts = []
     for c in centres:
-        w = rng.uniform(80.0, 150.0) + WALL_THICKNESS
+        w = rng.uniform(*widths) + WALL_THICKNESS
         cuts.append((c - 0.5 * w, c + 0.5 * w))
     pieces, lo = [], 0.0
     for a, b in sorted(cuts) + [(total, total)]:
@@ -238,6 +245,40 @@ def gap_barrier(rng: np.random.Generator) -> Layout:
 
     walls = [_wall([orient(p) for p in w.points]) for w in walls]
     start, target = orient(start), orient(target)
+    return Layout(walls, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
+
+
+NARROW_GAP_WIDTHS = (55.0, 80.0)
+"""Clear gap widths of ``narrow_gaps`` [m]: wider than 2 D_s = 50 m, so a D_s-clear way exists,
+and narrower than 2 (D_s + safety_margin) = 80 m, so all the way through the Eq 22 safety
+term pushes from both sides."""
+
+
+def narrow_gaps(rng: np.random.Generator) -> Layout:
+    # Two barriers across the world, 150-250 m apart, each with one narrow gap: the first
+    # within 30 m of where the straight line crosses it, the second 100-250 m further
+    # towards the target's side, so the way bends in the corridor between them. A test of
+    # threading, not of exploring: a gap off the straight line is found by going along
+    # the wall, and which end to try first is gap_barrier's question.
+    y0 = rng.uniform(700.0, 900.0)
+    y1 = y0 + rng.uniform(150.0, 250.0)
+    tilt = rng.uniform(-60.0, 60.0)
+    xs = rng.uniform(500.0, 1500.0)
+    sign = 1.0 if xs < 1000.0 else -1.0
+    target_x = xs + sign * rng.uniform(100.0, 500.0)
+    first = xs + (target_x - xs) * (y0 - 200.0) / 1600.0 + rng.uniform(-30.0, 30.0)
+    second = first + sign * rng.uniform(100.0, 250.0)
+    walls = []
+    for y, gap_x in ((y0, first), (y1, second)):
+        line = np.array([[WORLD[0], y - tilt], [WORLD[2], y + tilt]])
+        total = float(np.hypot(*(line[1] - line[0])))
+        walls += _split_with_gaps(rng, line, 1, centres=[gap_x / (WORLD[2] - WORLD[0]) * total],
+                                  widths=tuple(w - WALL_THICKNESS for w in NARROW_GAP_WIDTHS))
+    start, target = np.array([xs, 200.0]), np.array([target_x, 1800.0])
+    turn = int(rng.integers(4))                 # the same map a quarter turn round the centre
+    centre = np.array([1000.0, 1000.0])
+    walls = [_wall(_place(np.asarray(w.points) - centre, turn * 0.5 * math.pi, centre)) for w in walls]
+    start, target = (_place([p - centre], turn * 0.5 * math.pi, centre)[0] for p in (start, target))
     return Layout(walls, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
 
 
@@ -286,7 +327,7 @@ def head_on(obstacle: str, duration: float = 40.0) -> Scenario:
 
 FAMILIES: dict[str, Callable[[np.random.Generator], Layout]] = {
     "u_trap": u_trap, "c_trap": c_trap, "spiral": spiral, "long_wall": long_wall,
-    "gap_barrier": gap_barrier, "cluttered": cluttered,
+    "gap_barrier": gap_barrier, "cluttered": cluttered, "narrow_gaps": narrow_gaps,
 }
 """Family name -> its generator."""
 CLUTTER_COUNTS = (0, 0, 1, 2, 3, 5)
