@@ -1,0 +1,87 @@
+"""The bench's PGOA episodes with one planner setting changed, beside the default (tuning seeds).
+
+    python benchmarks/compare_setting.py --kinds narrow_gaps,dense --seeds 1-20 \
+        --set passage_band=false --workers 2 --out compare.csv
+
+For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is and once with
+each ``--set FIELD=VALUE`` (a PgoaPlannerConfig field; the value is read as YAML), and
+writes one row per episode to --out (CSV: kind, seed, variant, outcome, min clearance,
+path ratio, time). Prints, per kind and variant: episodes reached, episodes below
+D_s - 0.5 m, the worst clearance, and the median and 95th percentile of the path ratio.
+Use tuning seeds (1-100) only: held-out seeds are for reporting (docs/results.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import csv
+import dataclasses as dc
+import sys
+
+import numpy as np
+import yaml
+
+from pgoa_drake.experiments import bench
+from pgoa_drake.experiments.simulation import run_episode
+
+
+def _episode(job: tuple) -> dict:
+    kind, seed, variant, overrides = job
+    scenario = bench.episode_scenario(kind, seed)
+    if overrides:
+        scenario = dc.replace(scenario, planner=dc.replace(scenario.planner, **overrides))
+    m = run_episode(scenario).metrics
+    return {"kind": kind, "seed": seed, "variant": variant, "outcome": m["outcome"],
+            "min_clearance_m": m["min_clearance_m"], "path_length_ratio": m["path_length_ratio"],
+            "time_s": m["time_s"]}
+
+
+def _summary(rows: list[dict], d_s: float) -> None:
+    print(f"{'kind':14s} {'variant':28s} {'n':>4s} {'reached':>8s} {'<Ds-0.5':>8s} {'worst m':>8s} "
+          f"{'ratio med':>9s} {'p95':>6s}")
+    keys = sorted({(r["kind"], r["variant"]) for r in rows}, key=lambda k: (k[0], k[1] != "default", k[1]))
+    for kind, variant in keys:
+        group = [r for r in rows if r["kind"] == kind and r["variant"] == variant]
+        reached = [r for r in group if r["outcome"] == "reached"]
+        ratios = np.array([float(r["path_length_ratio"]) for r in reached if r["path_length_ratio"] is not None])
+        close = sum(float(r["min_clearance_m"]) < d_s - 0.5 for r in group)
+        worst = min(float(r["min_clearance_m"]) for r in group)
+        med, p95 = (np.median(ratios), np.percentile(ratios, 95)) if len(ratios) else (np.nan, np.nan)
+        print(f"{kind:14s} {variant:28s} {len(group):4d} {len(reached):8d} {close:8d} {worst:8.1f} "
+              f"{med:9.3f} {p95:6.3f}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kinds", required=True)
+    ap.add_argument("--seeds", required=True)
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
+    seeds = bench.parse_seeds(args.seeds)
+    variants = [("default", {})]
+    for item in args.set:
+        field, sep, value = item.partition("=")
+        if not sep:
+            print(f"error: --set: expected FIELD=VALUE, got '{item}'", file=sys.stderr)
+            return 2
+        variants.append((item, {field: yaml.safe_load(value)}))
+    jobs = [(k, s, name, o) for k in kinds for s in seeds for name, o in variants]
+    rows = []
+    with cf.ProcessPoolExecutor(args.workers) as pool, open(args.out, "w", newline="") as f:
+        writer = csv.DictWriter(f, ["kind", "seed", "variant", "outcome", "min_clearance_m",
+                                    "path_length_ratio", "time_s"])
+        writer.writeheader()
+        for row in pool.map(_episode, jobs):
+            rows.append(row)
+            writer.writerow(row)
+            f.flush()
+    _summary(rows, bench.episode_scenario(kinds[0], seeds[0]).auv.safety_distance)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
