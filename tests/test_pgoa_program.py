@@ -216,3 +216,20 @@ def test_gradients_with_a_current_match_finite_differences_and_the_slow_path(see
     assert not np.allclose(d, prediction.cost_constraint_and_gradients(r, *args)[1][0])   # the current matters
     costs, clear = prediction.costs_and_clearances(r[None], *args, drift)
     assert costs[0] == pytest.approx(J) and clear[0] == pytest.approx(d.min())
+
+
+def test_a_result_equal_to_its_start_but_a_ulp_dearer_is_kept(monkeypatch):
+    """The solver may hand back its feasible start, unconverged; recomputed, its cost can
+    come out one rounding step above the start's. That is no worse (status 1), not a
+    failure that sends the planner to its fallbacks. (The recomputed cost is forced to the
+    start's plus one ulp here.)"""
+    p = program.ProgramInput(position=np.zeros(2), psi=0.0, speed=2.0, step_s=3.0, goal=np.array([100.0, 0.0]),
+                             obstacles=np.array([[60.0, 40.0]]), rate_bound=0.08, weights=CostWeights(),
+                             min_distance=25.0)
+    start = np.zeros(10)
+    cost = float(prediction.costs_and_clearances(start[None], p.position, p.psi, p.speed, p.step_s, p.goal,
+                                                 p.obstacles, p.weights)[0][0])
+    monkeypatch.setattr(program, "evaluate", lambda r, q: (np.nextafter(cost, np.inf), None))
+    result = program.solve(p, [start], max_iterations=1)
+    assert not result.success and result.cost > cost
+    assert result.status == 1

@@ -185,7 +185,9 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     feasible = d_min >= p.min_distance - FEASIBILITY_TOLERANCE
     if success and feasible:
         return ProgramResult(rates, float(cost), initial_cost, True, 0, solver, d_min)
-    if feasible and (cost <= initial_cost or not start_feasible):
+    # "No worse" up to rounding: the solver may hand back its start, recomputed a ulp dearer.
+    no_worse = cost <= initial_cost + COST_TOLERANCE * max(1.0, abs(initial_cost))
+    if feasible and (no_worse or not start_feasible):
         return ProgramResult(rates, float(cost), initial_cost, False, 1, solver, d_min)
     return ProgramResult(rates, float(cost), initial_cost, False, 2, solver, d_min)
 
@@ -211,6 +213,8 @@ def turns_then_straight(n: int, bound: float, turn_steps=(1, 2, 3, 5)) -> list[n
 
 FEASIBILITY_TOLERANCE = 0.5
 """[m] a predicted point this much inside the safety distance still counts as feasible."""
+COST_TOLERANCE = 1e-9
+"""A result's cost counts as no worse than its start's up to this share of it (rounding)."""
 
 
 def clearance(rates: np.ndarray, p: ProgramInput) -> float:
