@@ -393,3 +393,39 @@ def test_urgent_means_newly_inside_l_d(nearest_return, at_plan, urgent):
     assert planner.urgent(0.0, STATE, nearest_return, memory) is urgent
     assert planner.check_period == SCENARIO.sonar.ping_period
     assert make_planner(PgoaPlannerConfig(emergency_reaction=False), SCENARIO).check_period is None
+
+
+def _passage(width: float, start_x: float = 60.0) -> np.ndarray:
+    """Two walls of remembered points along y = +-width / 2 from x = start_x to 258 m."""
+    xs = np.arange(start_x, 260.0, 2.0)
+    return np.vstack([np.column_stack([xs, np.full_like(xs, 0.5 * width)]),
+                      np.column_stack([xs, np.full_like(xs, -0.5 * width)])])
+
+
+@pytest.mark.parametrize("band, enters", [(True, True), (False, False)])
+def test_a_passage_narrower_than_the_safety_band_is_entered_only_with_the_band_narrowed(band, enters):
+    """Facing a 60 m passage 60 m ahead, its guidance point 100 m in: the paper's fixed band
+    (Eq 22 acts below D_s + 15 = 40 m, so everywhere inside) costs the way in more than a
+    circle in open water, and the plan turns away (the orbit before a gap of
+    ``narrow_gaps``). With the band narrowed to the passage's 30 m clearance the plan flies
+    straight in, keeping 30 m."""
+    planner = make_planner(PgoaPlannerConfig(passage_band=band), SCENARIO)
+    decision = pgoa_planner.Decision(EnvironmentType.SIMPLE, np.array([100.0, 0.0]), 0, passage_clearance=30.0)
+    res = planner._solve(0.0, STATE[:3], 2.0, _passage(60.0), decision, planner.initial_memory(), 1)
+    end = res.predicted[-1]
+    assert res.status in (0, 1) and res.fallback == Fallback.NONE
+    if enters:
+        assert end[0] > 55.0 and abs(end[1]) < 5.0
+    else:
+        assert end[0] < 30.0 and abs(end[1]) > 30.0
+
+
+def test_the_passage_clearance_is_the_least_over_the_horizon_reach_of_the_route():
+    """A route along y = 0. Reach = 2 m/s x 3 s x 10 + D_s 25 + margin 15 = 100 m of it,
+    leaving out its first cell (10 m). Walls at +-30 m from x = 60: 30 m. Walls from x = 150
+    only: the nearest is (150, +-30) from the route's point at x = 100: sqrt(50^2 + 30^2)."""
+    planner = make_planner(PgoaPlannerConfig(), SCENARIO)
+    route = np.array([[0.0, 0.0], [300.0, 0.0]])
+    assert planner._passage_clearance(route, _passage(60.0)) == pytest.approx(30.0)
+    assert planner._passage_clearance(route, _passage(60.0, start_x=150.0)) == pytest.approx(math.hypot(50.0, 30.0))
+    assert planner._passage_clearance(route, np.zeros((0, 2))) == math.inf

@@ -109,6 +109,9 @@ class Observation:
     """The point the rules would take (held, gap or Rule 1 / 2) lies within
     ``route_agreement_deg`` of the route point's bearing, and the straight way to it keeps
     the safety distance (constraint b's) from the remembered returns."""
+    route_clearance: float = float("inf")
+    """The route's least clearance from the remembered returns within the horizon's reach
+    (its passage) [m]; inf with no route."""
 
 
 def starts_backtrack(mode: Mode, obs: Observation) -> bool:

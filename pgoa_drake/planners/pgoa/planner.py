@@ -177,6 +177,13 @@ class PgoaPlannerConfig:
     that does is flown (fallback 4). On tuning seeds 1-10 of every kind it kept one more
     cluttered map above D_s but timed out in 3 spirals and a gap barrier whose 100 m
     corridors leave no room for that circle (docs/results.md)."""
+    passage_band: bool = True
+    """Beyond the paper: in ROUTE and GAP modes the Eq 22 safety band (which acts below
+    D_s + safety_margin) reaches no further than the clearance the passage ahead offers (the
+    route's least clearance within the horizon's reach, half a gap's width), so a passage
+    narrower than 2 (D_s + safety_margin) = 80 m is threaded instead of circled before: there
+    the full band costs every way in more than circling in open water, and the program
+    orbits. False: the paper's fixed band."""
     arc_min_rate_fraction: float = 0.25
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
@@ -201,7 +208,8 @@ class PgoaPlannerConfig:
         "reuse_goal_tolerance": lim.MARGIN, "min_plan_speed": lim.SPEED, "clearance_relax": lim.MARGIN,
         "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
-        "escape_check": lim.Flag(), "predict_current": lim.Flag(), "arc_min_rate_fraction": lim.FRACTION}
+        "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
+        "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
     def validate(self, scenario) -> None:
@@ -231,6 +239,9 @@ class Decision:
     """R_max on the chosen side (constraint (c)); inf for none."""
     min_distance: float = math.inf
     """Caps constraint (b) below D_s, e.g. to half a gap's width when threading it."""
+    passage_clearance: float = math.inf
+    """The clearance the way ahead offers [m]: with ``passage_band``, the Eq 22 band reaches
+    no further (inf: the full band)."""
 
 
 @dc.dataclass(frozen=True)
@@ -392,33 +403,35 @@ class PgoaPlanner:
                           n_in_zone=len(in_zone), gap=self._choose_gap(scene))
         if mem.route_map is None or not blocked:
             return obs
-        point = self._route_point(scene, mem.route_map, nearest)
-        if point is None:
+        found = self._route_point(scene, mem.route_map, nearest)
+        if found is None:
             return obs
+        point, passage = found
         rule = self._rule_point(scene, obs, mem)
         agree = (rule is not None and abs(wrap_angle(rules.bearing_of(rule, scene.pose) - rules.bearing_of(
             point, scene.pose))) <= math.radians(c.route_agreement_deg)
             and rules.segment_clearance(near, pos, rule) >= self._allowed_clearance(nearest))
-        return dc.replace(obs, route_point=point, rules_on_route=bool(agree))
+        return dc.replace(obs, route_point=point, rules_on_route=bool(agree), route_clearance=passage)
 
-    def _route_point(self, scene: Scene, route_map: RouteMap, nearest: float) -> np.ndarray | None:
+    def _route_point(self, scene: Scene, route_map: RouteMap, nearest: float) -> tuple[np.ndarray, float] | None:
         """The farthest point of the route over the remembered map that lies in the sonar fan
         (so what is in the way has been seen) and that the AUV reaches in a straight line
         keeping D_s (or, already closer, its clearance less clearance_relax). If the route
         leaves the fan, the fan's edge at l_s on the side it turns to (as the paper's step 5
         does for an obstacle that fills the fan), or on the other side when the route side's
-        turning circle would not keep the distance and the other's has more room. None if
-        there is no route."""
+        turning circle would not keep the distance and the other's has more room. Returned with
+        the route's passage clearance (:meth:`_passage_clearance`); None if there is no route."""
         c = self.config
         route = route_map.route(scene.pos, scene.target)
         if route is None:
             return None
+        passage = self._passage_clearance(route, scene.near)
         fan = (scene.pose[2], 0.5 * self.sonar.fov, self.sonar.range)
         for clearance in (self.auv.safety_distance + c.route_margin, self._allowed_clearance(nearest)):
             seen = farthest_visible(route, scene.pos, scene.near, clearance, lookahead=c.route_lookahead,
                                     step=c.route_step, fan=fan)
             if seen is not None:
-                return seen[0]
+                return seen[0], passage
         points, _ = resample(route, c.route_step, c.route_lookahead)
         ahead = points[np.hypot(*(points - scene.pos).T) >= c.route_step][:1]
         side = LEFT if len(ahead) and rules.bearing_of(ahead[0], scene.pose) >= 0.0 else RIGHT
@@ -430,7 +443,17 @@ class PgoaPlanner:
         room = left if side == LEFT else right
         if room < self._allowed_clearance(nearest) and max(left, right) > room:
             side = -side
-        return rules.fan_edge_point(scene.pose, side, self.sonar.fov, self.perception_config.l_s)
+        return rules.fan_edge_point(scene.pose, side, self.sonar.fov, self.perception_config.l_s), passage
+
+    def _passage_clearance(self, route: np.ndarray, near: np.ndarray) -> float:
+        """The least clearance from the remembered points of the route's first horizon reach
+        (u N step_s at the avoidance speed, plus D_s and the safety margin), leaving out its
+        first cell (the AUV's own place, which the route starts from wherever it is)."""
+        c, a = self.config, self.auv
+        reach = a.avoidance_speed * c.step_s * c.horizon_steps + a.safety_distance + c.safety_margin
+        points, at = resample(route, c.route_step, reach)
+        d, _ = prediction.nearest_distances(points[at >= c.route_cell], near)
+        return float(d.min()) if len(d) else math.inf
 
     def _allowed_clearance(self, nearest: float) -> float:
         """D_s, or, already closer, the current clearance less clearance_relax (constraint b)."""
@@ -510,8 +533,9 @@ class PgoaPlanner:
         """Sec 4.5.3: aim beyond the chosen gap; constraint (b) asks for half its width."""
         c, gap = self.config, obs.gap
         through = gap.point + c.gap_overshoot * rules.unit(math.atan2(*(gap.point - scene.pos)[::-1]))
-        decision = Decision(EnvironmentType.DENSE, through, 0,
-                            min_distance=0.5 * gap.width - c.gap_margin if math.isfinite(gap.width) else math.inf)
+        half = 0.5 * gap.width if math.isfinite(gap.width) else math.inf
+        decision = Decision(EnvironmentType.DENSE, through, 0, min_distance=half - c.gap_margin,
+                            passage_clearance=half)
         return decision, dc.replace(mem, holds=self._hold(scene.t, Mode.GAP, decision, mem.holds))
 
     def _avoid(self, scene: Scene, obs: Observation, mem: PgoaMemory):
@@ -554,7 +578,7 @@ class PgoaPlanner:
         """Beyond the paper: the farthest visible point of the route over the remembered map."""
         env = (EnvironmentType.VORTEX if obs.walled_round else
                EnvironmentType.DENSE if obs.n_in_zone >= 2 else EnvironmentType.SIMPLE)
-        return Decision(env, obs.route_point, 0), mem
+        return Decision(env, obs.route_point, 0, passage_clearance=obs.route_clearance), mem
 
     def _follow_wall(self, scene: Scene, obs: Observation, mem: PgoaMemory):
         side = mem.trap.follow_side
@@ -672,9 +696,12 @@ class PgoaPlanner:
         near = near[dist <= reach]
         first_turn = (speed_plan / decision.first_turn_radius
                       if decision.side and 0 < decision.first_turn_radius < math.inf else 0.0)
+        weights = self.weights
+        if c.passage_band and decision.passage_clearance < a.safety_distance + c.safety_margin:
+            weights = dc.replace(weights, safety_margin=max(0.0, decision.passage_clearance - a.safety_distance))
         inputs = program.ProgramInput(
             position=pos, psi=psi, speed=speed_plan, step_s=c.step_s, goal=np.asarray(decision.goal, float),
-            obstacles=near, rate_bound=bound, weights=self.weights,
+            obstacles=near, rate_bound=bound, weights=weights,
             min_distance=max(0.0, min(a.safety_distance, current - c.clearance_relax, decision.min_distance)),
             first_turn=first_turn, first_turn_side=decision.side, drift=drift)
         cache = mem.cache
