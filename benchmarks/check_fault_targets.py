@@ -18,18 +18,14 @@ import sys
 
 from pgoa_drake.config import AuvConfig
 from pgoa_drake.experiments import bench
+from pgoa_drake.experiments.bench.stats import episode_figures
 
 D_S = AuvConfig().safety_distance
 TARGETS = {"reached": 0.98, "clearance": D_S - 2.0}
 
 
 def stats(rows: list[dict]) -> dict:
-    clear = [r["min_clearance_m"] for r in rows if r["min_clearance_m"] is not None]
-    count = {o: sum(r["outcome"] == o for r in rows) for o in ("reached", "collision", "timeout")}
-    return dict(n=len(rows), reached=count["reached"] / len(rows), collisions=count["collision"],
-                timeouts=count["timeout"], other=len(rows) - sum(count.values()),
-                min_clearance=min(clear) if clear else float("nan"),
-                below=sum(c < TARGETS["clearance"] for c in clear))
+    return episode_figures(rows, TARGETS["clearance"])
 
 
 def _line(kind: str, planner: str, s: dict) -> str:

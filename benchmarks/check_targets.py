@@ -21,6 +21,7 @@ import sys
 import numpy as np
 
 from pgoa_drake.experiments import bench
+from pgoa_drake.experiments.bench.stats import episode_figures
 from pgoa_drake.config import AuvConfig
 
 D_S = AuvConfig().safety_distance
@@ -37,14 +38,7 @@ TARGETS = {
 
 
 def kind_row(rows: list[dict]) -> dict:
-    ratios = [r["path_length_ratio"] for r in rows if r["outcome"] == "reached" and r["path_length_ratio"]]
-    clear = [r["min_clearance_m"] for r in rows if r["min_clearance_m"] is not None]
-    return dict(n=len(rows), reached=sum(r["outcome"] == "reached" for r in rows) / len(rows),
-                collisions=sum(r["outcome"] == "collision" for r in rows),
-                min_clearance=min(clear) if clear else float("nan"),
-                below=sum(c < TARGETS["clearance"] for c in clear),
-                median=statistics.median(ratios) if ratios else float("nan"),
-                p95=float(np.percentile(ratios, 95)) if ratios else float("nan"), ratios=ratios)
+    return episode_figures(rows, TARGETS["clearance"])
 
 
 def comparison_markdown(rows: list[dict], planners: list[str]) -> str:

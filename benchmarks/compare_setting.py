@@ -19,10 +19,10 @@ import csv
 import dataclasses as dc
 import sys
 
-import numpy as np
 import yaml
 
 from pgoa_drake.experiments import bench
+from pgoa_drake.experiments.bench.stats import episode_figures
 from pgoa_drake.experiments.simulation import run_episode
 
 
@@ -42,14 +42,9 @@ def _summary(rows: list[dict], d_s: float) -> None:
           f"{'ratio med':>9s} {'p95':>6s}")
     keys = sorted({(r["kind"], r["variant"]) for r in rows}, key=lambda k: (k[0], k[1] != "default", k[1]))
     for kind, variant in keys:
-        group = [r for r in rows if r["kind"] == kind and r["variant"] == variant]
-        reached = [r for r in group if r["outcome"] == "reached"]
-        ratios = np.array([float(r["path_length_ratio"]) for r in reached if r["path_length_ratio"] is not None])
-        close = sum(float(r["min_clearance_m"]) < d_s - 0.5 for r in group)
-        worst = min(float(r["min_clearance_m"]) for r in group)
-        med, p95 = (np.median(ratios), np.percentile(ratios, 95)) if len(ratios) else (np.nan, np.nan)
-        print(f"{kind:14s} {variant:28s} {len(group):4d} {len(reached):8d} {close:8d} {worst:8.1f} "
-              f"{med:9.3f} {p95:6.3f}")
+        f = episode_figures([r for r in rows if r["kind"] == kind and r["variant"] == variant], d_s - 0.5)
+        print(f"{kind:14s} {variant:28s} {f['n']:4d} {round(f['reached'] * f['n']):8d} {f['below']:8d} "
+              f"{f['min_clearance']:8.1f} {f['median']:9.3f} {f['p95']:6.3f}")
 
 
 def main(argv=None) -> int:

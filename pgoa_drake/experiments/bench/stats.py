@@ -6,6 +6,8 @@ import math
 import statistics
 from collections.abc import Iterable
 
+import numpy as np
+
 OUTCOMES = ("reached", "collision", "timeout", "stuck")
 """Outcomes with their own rate column; any other (e.g. out_of_bounds) counts as 'other'."""
 FAILED_OUTCOMES = ("error", "worker_died")
@@ -73,6 +75,24 @@ def _median(values) -> float:
 def _max(values) -> float:
     xs = [float(v) for v in values if _finite(v)]
     return max(xs) if xs else math.nan
+
+
+def episode_figures(rows: list[dict], clearance_floor: float) -> dict:
+    """The figures a target is checked on, over the episode rows `rows` (as read back by
+    ``read_table``): n, the share reached, collisions, timeouts, other outcomes, the
+    smallest minimum clearance, how many episodes came closer than `clearance_floor` [m],
+    and the median and 95th percentile of the path ratio over those that reached (with
+    the ratios themselves)."""
+    ratios = [float(r["path_length_ratio"]) for r in rows
+              if r["outcome"] == "reached" and _finite(r["path_length_ratio"])]
+    clear = [float(r["min_clearance_m"]) for r in rows if _finite(r["min_clearance_m"])]
+    count = {o: sum(r["outcome"] == o for r in rows) for o in ("reached", "collision", "timeout")}
+    return dict(n=len(rows), reached=count["reached"] / len(rows) if rows else math.nan,
+                collisions=count["collision"], timeouts=count["timeout"], other=len(rows) - sum(count.values()),
+                min_clearance=min(clear) if clear else math.nan,
+                below=sum(c < clearance_floor for c in clear),
+                median=statistics.median(ratios) if ratios else math.nan,
+                p95=float(np.percentile(ratios, 95)) if ratios else math.nan, ratios=ratios)
 
 
 def summarise(rows: list[dict]) -> list[dict]:
