@@ -54,6 +54,10 @@ class UniformCurrent:
     def velocity_at(self, points: np.ndarray, t: float) -> np.ndarray:
         return np.broadcast_to(np.asarray(self.velocity, float), points.shape).copy()
 
+    def scaled(self, factor: float) -> "UniformCurrent":
+        """This field with every speed multiplied by `factor` (positions and sizes kept)."""
+        return UniformCurrent([factor * v for v in self.velocity])
+
     def peak_speed(self, bounds) -> float:
         return float(np.hypot(*self.velocity))
 
@@ -80,6 +84,10 @@ class ShearCurrent:
         n = np.array([-d[1], d[0]])
         s = (points - np.asarray(self.origin, float)) @ n
         return (self.speed + self.shear_rate * s)[..., None] * d
+
+    def scaled(self, factor: float) -> "ShearCurrent":
+        """This field with every speed multiplied by `factor` (positions and sizes kept)."""
+        return dc.replace(self, speed=factor * self.speed, shear_rate=factor * self.shear_rate)
 
     def peak_speed(self, bounds) -> float:
         xmin, ymin, xmax, ymax = bounds
@@ -111,6 +119,10 @@ class EddyCurrent:
         safe = np.where(small, 1.0, r2)
         omega = np.where(small, 1.0 / rc2, -np.expm1(-r2 / rc2) / safe) * self.circulation / (2.0 * math.pi)
         return omega[..., None] * np.stack([-rel[..., 1], rel[..., 0]], axis=-1)
+
+    def scaled(self, factor: float) -> "EddyCurrent":
+        """This field with every speed multiplied by `factor` (positions and sizes kept)."""
+        return dc.replace(self, circulation=factor * self.circulation)
 
     def peak_speed(self, bounds) -> float:
         return LAMB_OSEEN_PEAK_FACTOR * abs(self.circulation) / (2.0 * math.pi * float(self.core_radius))
@@ -144,6 +156,10 @@ class TidalCurrent:
         w = 2.0 * math.pi / self.period_s * t + math.radians(self.phase_deg)
         v = self.amplitude * (math.cos(w) * a + self.minor_ratio * math.sin(w) * b)
         return np.broadcast_to(v, points.shape).copy()
+
+    def scaled(self, factor: float) -> "TidalCurrent":
+        """This field with every speed multiplied by `factor` (positions and sizes kept)."""
+        return dc.replace(self, amplitude=factor * self.amplitude)
 
     def peak_speed(self, bounds) -> float:
         return self.amplitude * max(1.0, abs(self.minor_ratio))
@@ -189,14 +205,4 @@ def random_field(rng: np.random.Generator, bounds, peak: float) -> list:
 
 def scaled(fields, factor: float) -> list:
     """`fields` with every speed multiplied by `factor` (positions and sizes kept)."""
-    out = []
-    for f in fields:
-        if isinstance(f, UniformCurrent):
-            out.append(UniformCurrent([factor * v for v in f.velocity]))
-        elif isinstance(f, ShearCurrent):
-            out.append(dc.replace(f, speed=factor * f.speed, shear_rate=factor * f.shear_rate))
-        elif isinstance(f, EddyCurrent):
-            out.append(dc.replace(f, circulation=factor * f.circulation))
-        else:
-            out.append(dc.replace(f, amplitude=factor * f.amplitude))
-    return out
+    return [f.scaled(factor) for f in fields]
