@@ -137,7 +137,7 @@ def test_without_the_emergency_reaction_there_is_no_nearest_return_input():
 
 
 def test_the_velocity_over_ground_is_appended_to_the_planners_state():
-    from pgoa_drake.planners.common import water_estimate
+    from pgoa_drake.planners.common import predicted_drift, water_estimate
 
     seen = []
 
@@ -162,3 +162,5 @@ def test_the_velocity_over_ground_is_appended_to_the_planners_state():
     np.testing.assert_allclose(seen[-1], [1.0, 2.0, 0.0, 2.0, 2.0, 0.3])
     np.testing.assert_allclose(water_estimate(seen[-1]), [0.0, 0.3])       # over ground less through water
     np.testing.assert_allclose(water_estimate(seen[-1][:4]), [0.0, 0.0])
+    np.testing.assert_allclose(predicted_drift(seen[-1], True), [0.0, 0.3])
+    assert predicted_drift(seen[-1], False) is None and predicted_drift(seen[-1][:4], True) is None

@@ -104,6 +104,13 @@ def water_estimate(state) -> np.ndarray:
     return s[4:6] - s[3] * np.array([np.cos(s[2]), np.sin(s[2])])
 
 
+def predicted_drift(state, predict: bool) -> np.ndarray | None:
+    """The water velocity a planner's prediction is carried by: :func:`water_estimate` when
+    it `predict`s the current and the state has a velocity over ground, else None (the
+    still-water prediction)."""
+    return water_estimate(state) if predict and len(state) > 4 else None
+
+
 def scan_points(perception) -> np.ndarray:
     """(K, 2) world points of this scan's returns: each perceived obstacle's ``points``,
     placed at the ping's pose (none without a perception)."""

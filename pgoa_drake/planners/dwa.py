@@ -54,7 +54,7 @@ from pgoa_drake.immutable import Immutable
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
 from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
-                                        point_clearance, remember, water_estimate)
+                                        point_clearance, remember, predicted_drift)
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
 
@@ -176,7 +176,7 @@ class DwaPlanner:
         nearest = float(np.hypot(*(near - p).T).min()) if len(near) else math.inf
         speeds, rates = self.window(nearest)
         # The same current estimate as PGOA's (none without a velocity over ground).
-        drift = water_estimate(state) if cfg.predict_current and len(state) > 4 else None
+        drift = predicted_drift(state, cfg.predict_current)
         g, clear, ok, pts = self.score(p, psi, target, speeds, rates, near, drift)
         fallback = 0
         if ok.any():

@@ -30,7 +30,7 @@ from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
-from pgoa_drake.planners.common import PlannerContext, scan_points, water_estimate
+from pgoa_drake.planners.common import PlannerContext, predicted_drift, scan_points
 from pgoa_drake.planners.pgoa import modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
@@ -324,7 +324,7 @@ class PgoaPlanner:
             return PlanResult(g, self._unsolved(mem, g, t), status=-1, env_type=decision.env, n_obstacles=n_obs,
                               mode=int(mode))
         # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
-        drift = water_estimate(state) if self.config.predict_current and len(state) > 4 else None
+        drift = predicted_drift(state, self.config.predict_current)
         return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift), mode=int(mode))
 
     @staticmethod
