@@ -14,27 +14,23 @@ Use tuning seeds (1-100) only: held-out seeds are for reporting (docs/results.md
 from __future__ import annotations
 
 import argparse
-import concurrent.futures as cf
 import csv
 import dataclasses as dc
+import functools
 import sys
 
 import yaml
 
 from pgoa_drake.experiments import bench
+from pgoa_drake.experiments.bench.episode import job_scenario, run_job
 from pgoa_drake.experiments.bench.stats import episode_figures
-from pgoa_drake.experiments.simulation import run_episode
+from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 
 
-def _episode(job: tuple) -> dict:
-    kind, seed, variant, overrides = job
-    scenario = bench.episode_scenario(kind, seed)
-    if overrides:
-        scenario = dc.replace(scenario, planner=dc.replace(scenario.planner, **overrides))
-    m = run_episode(scenario).metrics
-    return {"kind": kind, "seed": seed, "variant": variant, "outcome": m["outcome"],
-            "min_clearance_m": m["min_clearance_m"], "path_length_ratio": m["path_length_ratio"],
-            "time_s": m["time_s"]}
+def _with_settings(overrides: dict, job: tuple):
+    """The bench's scenario of `job` with the planner fields `overrides` set."""
+    scenario = job_scenario(job)
+    return dc.replace(scenario, planner=dc.replace(scenario.planner, **overrides)) if overrides else scenario
 
 
 def _summary(rows: list[dict], d_s: float) -> None:
@@ -63,16 +59,23 @@ def main(argv=None) -> int:
         if not sep:
             print(f"error: --set: expected FIELD=VALUE, got '{item}'", file=sys.stderr)
             return 2
+        if field not in {f.name for f in dc.fields(PgoaPlannerConfig)}:
+            print(f"error: --set: {field}: not a PgoaPlannerConfig field", file=sys.stderr)
+            return 2
         variants.append((item, {field: yaml.safe_load(value)}))
-    jobs = [(k, s, name, o) for k in kinds for s in seeds for name, o in variants]
+    # The bench's own jobs and pool (workers replaced every few episodes: pydrake never
+    # frees a system), once per variant.
+    jobs = bench.make_jobs(kinds, ["pgoa"], seeds, bench.scenarios_dir(None))
     rows = []
-    with cf.ProcessPoolExecutor(args.workers) as pool, open(args.out, "w", newline="") as f:
+    with open(args.out, "w", newline="") as f:
         writer = csv.DictWriter(f, ["kind", "seed", "variant", "outcome", "min_clearance_m",
-                                    "path_length_ratio", "time_s"])
+                                    "path_length_ratio", "time_s"], extrasaction="ignore")
         writer.writeheader()
-        for row in pool.map(_episode, jobs):
-            rows.append(row)
-            writer.writerow(row)
+        for name, overrides in variants:
+            runner = functools.partial(run_job, scenario_of=functools.partial(_with_settings, overrides))
+            for row in bench.run_jobs(jobs, workers=args.workers, progress=sys.stderr, runner=runner):
+                rows.append(dict(row, variant=name))
+                writer.writerow(rows[-1])
             f.flush()
     _summary(rows, bench.episode_scenario(kinds[0], seeds[0]).auv.safety_distance)
     return 0
