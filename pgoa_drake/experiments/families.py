@@ -201,11 +201,10 @@ def long_wall(rng: np.random.Generator) -> Layout:
 
 
 def _split_with_gaps(rng: np.random.Generator, line: np.ndarray, n_gaps: int, centres=None,
-                     widths: tuple[float, float] = (80.0, 150.0)) -> list:
+                     widths: tuple[float, float] = (90.0, 160.0)) -> list:
     """The polyline `line` as walls, with `n_gaps` gaps cut out (at the given arc-length
-    `centres`, else at random ones at least 150 m from the ends). Each cut is a draw from
-    `widths` [m] plus the wall's thickness, and the walls' ends are flat: the clear width
-    between them is the draw plus the thickness (90-160 m for the default)."""
+    `centres`, else at random ones at least 150 m from the ends), each a draw from `widths`
+    [m] wide between the walls' (flat) ends."""
     seg = np.hypot(*np.diff(line, axis=0).T)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     total = float(s[-1])
@@ -213,7 +212,7 @@ def _split_with_gaps(rng: np.random.Generator, line: np.ndarray, n_gaps: int, ce
         centres = sorted(rng.uniform(150.0, total - 150.0, n_gaps))
     cuts = []
     for c in centres:
-        w = rng.uniform(*widths) + WALL_THICKNESS
+        w = rng.uniform(*widths)
         cuts.append((c - 0.5 * w, c + 0.5 * w))
     pieces, lo = [], 0.0
     for a, b in sorted(cuts) + [(total, total)]:
@@ -273,7 +272,7 @@ def narrow_gaps(rng: np.random.Generator) -> Layout:
         line = np.array([[WORLD[0], y - tilt], [WORLD[2], y + tilt]])
         total = float(np.hypot(*(line[1] - line[0])))
         walls += _split_with_gaps(rng, line, 1, centres=[gap_x / (WORLD[2] - WORLD[0]) * total],
-                                  widths=tuple(w - WALL_THICKNESS for w in NARROW_GAP_WIDTHS))
+                                  widths=NARROW_GAP_WIDTHS)
     start, target = np.array([xs, 200.0]), np.array([target_x, 1800.0])
     turn = int(rng.integers(4))                 # the same map a quarter turn round the centre
     centre = np.array([1000.0, 1000.0])
