@@ -425,7 +425,7 @@ class PgoaPlanner:
         route = route_map.route(scene.pos, scene.target)
         if route is None:
             return None
-        passage = self._passage_clearance(route, scene.near)
+        passage = self._passage_clearance(route, scene.near) if c.passage_band else math.inf
         fan = (scene.pose[2], 0.5 * self.sonar.fov, self.sonar.range)
         for clearance in (self.auv.safety_distance + c.route_margin, self._allowed_clearance(nearest)):
             seen = farthest_visible(route, scene.pos, scene.near, clearance, lookahead=c.route_lookahead,
