@@ -95,7 +95,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--current", type=float, metavar="PEAK",
                    help="give every episode a random current (uniform, eddies, a tide) drawn from its "
                         "seed, peaking at PEAK m/s")
-    b.add_argument("--vehicle", metavar="MODEL", help="vehicle model of every episode: kinematic or nomoto")
+    b.add_argument("--vehicle", metavar="MODEL", help="vehicle model of every episode: kinematic, nomoto or remus")
     f = sub.add_parser("figures", help="paper-style figures: trajectories (Fig. 13-15), costs (Fig. 16)")
     f.add_argument("--out", required=True, metavar="DIR", help="output directory")
     f.add_argument("--seed", type=int, default=1, help="seed of every episode (default 1)")

@@ -47,9 +47,93 @@ class NomotoModel:
                               "rudder_rate_deg_s": lim.positive(1000.0, "deg/s"), "rate_gain": lim.at_least(0.0, 100.0)}
 
 
-VehicleModel = Union[KinematicModel, NomotoModel]
+@dc.dataclass
+class RemusModel:
+    """A REMUS-class 3-DOF (surge, sway, yaw) manoeuvring model (beyond the paper;
+    :mod:`pgoa_drake.vehicle.remus`). The hydrodynamic coefficients are those of T. Prestero,
+    *Verification of a Six-Degree of Freedom Simulation Model for the REMUS Autonomous
+    Underwater Vehicle*, MS thesis, MIT/WHOI 2001 (its combined nonlinear coefficients, for a
+    vehicle of ``reference_length`` = 1.33 m, centre of gravity on the centre of buoyancy
+    in the horizontal plane), Froude-scaled to ``AuvConfig.length``: a coefficient in
+    kg m^k is multiplied by (l_o / reference_length)^(3 + k), speeds by the square root of that
+    ratio. A heading-rate autopilot (PI on the rate error, per unit of l_o / u) sets the fin,
+    which saturates and moves at a limited rate; a speed loop sets the thrust. The model is
+    checked when the scenario loads: the autopilot must make its linearised sway-yaw loop
+    stable (Prestero's hull alone is not: its Munk moment N_uv makes the linear model
+    diverge, and only the cross-flow drag bounds the turn it drifts into)."""
+
+    reference_length: float = 1.33
+    """Length of the vehicle the coefficients are for [m] (Prestero's REMUS)."""
+    mass: float = 30.48
+    """m [kg]."""
+    izz: float = 3.45
+    """I_zz [kg m^2]."""
+    x_uu: float = -1.62
+    """X_u|u|, axial drag [kg/m]."""
+    x_udot: float = -0.93
+    """X_u., surge added mass [kg]."""
+    x_vr: float = 35.5
+    """X_vr, added-mass cross term [kg/rad]."""
+    x_rr: float = -1.93
+    """X_rr, added-mass cross term [kg m/rad]."""
+    y_vdot: float = -35.5
+    """Y_v., sway added mass [kg]."""
+    y_rdot: float = 1.93
+    """Y_r., [kg m/rad]."""
+    n_vdot: float = 1.93
+    """N_v., [kg m]."""
+    n_rdot: float = -4.88
+    """N_r., yaw added inertia [kg m^2/rad]."""
+    y_vv: float = -1310.0
+    """Y_v|v|, cross-flow drag [kg/m]."""
+    y_rr: float = 0.632
+    """Y_r|r|, cross-flow drag [kg m/rad^2]."""
+    n_vv: float = -3.18
+    """N_v|v|, cross-flow drag [kg]."""
+    n_rr: float = -94.0
+    """N_r|r|, cross-flow drag [kg m^2/rad^2]."""
+    y_uv: float = -28.6
+    """Y_uv, body and fin lift [kg/m]."""
+    y_ur: float = 5.22
+    """Y_ur, added-mass cross term and fin lift [kg/rad]."""
+    n_uv: float = -24.0
+    """N_uv, body and fin lift and Munk moment [kg]."""
+    n_ur: float = -2.0
+    """N_ur, added-mass cross term and fin lift [kg m/rad]."""
+    y_uu_fin: float = 9.64
+    """Y_uu delta_r, fin lift [kg/(m rad)]."""
+    n_uu_fin: float = -6.15
+    """N_uu delta_r, fin moment [kg/rad]."""
+    max_fin_deg: float = 12.0
+    """Fin saturation [deg]. A choice, not from the source: with these coefficients the
+    steady turn at full fin is then 4.75 lengths in radius, just inside the paper's R_turn =
+    5 l_o (Sec 4.1), and the planners' full-rate turn on R_turn takes about 10 deg of fin."""
+    fin_rate_deg_s: float = 20.0
+    """Fin rate limit [deg/s] (a choice)."""
+    rate_gain: float = 4.0
+    """Autopilot proportional gain [rad of fin per unit of r l_o / u]."""
+    rate_integral_gain: float = 4.0
+    """Autopilot integral gain [rad of fin per unit of r l_o / u, per l_o / u of time]."""
+    speed_time_constant_s: float = 2.0
+    """The speed loop asks for the acceleration (u_cmd - u) / this, within
+    AuvConfig.max_acceleration [s]."""
+
+    BOUNDS: ClassVar[dict] = {
+        "reference_length": lim.positive(1000.0, "m"), "mass": lim.positive(1e9, "kg"),
+        "izz": lim.positive(1e12, "kg m^2"),
+        **{name: lim.at_least(-1e9, 1e9) for name in (
+            "x_udot", "x_vr", "x_rr", "y_vdot", "y_rdot", "n_vdot", "n_rdot", "y_rr", "n_vv",
+            "y_uv", "y_ur", "n_uv", "n_ur", "y_uu_fin", "n_uu_fin")},
+        # Drags: a positive one would feed the motion it opposes.
+        **{name: lim.at_least(-1e9, 0.0) for name in ("x_uu", "y_vv", "n_rr")},
+        "max_fin_deg": lim.positive(90.0, "deg"), "fin_rate_deg_s": lim.positive(1000.0, "deg/s"),
+        "rate_gain": lim.at_least(0.0, 1000.0), "rate_integral_gain": lim.at_least(0.0, 1000.0),
+        "speed_time_constant_s": lim.positive(1000.0, "s")}
+
+
+VehicleModel = Union[KinematicModel, NomotoModel, RemusModel]
 """``auv.model``: untagged or !KinematicModel the paper's kinematics, !NomotoModel the
-steering dynamics."""
+steering dynamics, !RemusModel the REMUS-class 3-DOF manoeuvring model."""
 
 
 @dc.dataclass

@@ -18,7 +18,7 @@ from pgoa_drake import limits as lim
 from pgoa_drake.cli import main
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PLANNERS
-from pgoa_drake.config import NomotoModel
+from pgoa_drake.config import NomotoModel, RemusModel
 from pgoa_drake.world.currents import EddyCurrent, ShearCurrent, TidalCurrent, UniformCurrent
 from pgoa_drake.experiments.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
                                  Waypoint, WorldConfig)
@@ -57,6 +57,7 @@ SECTIONS = {
     "obstacles[0]:vortex": (VortexObstacle, lambda kv: f"obstacles:\n  - !VortexObstacle {{{kv}}}\n"),
     "obstacles[0]:wall": (WallObstacle, lambda kv: f"obstacles:\n  - !WallObstacle {{points: {WALL}, {kv}}}\n"),
     "auv.model:nomoto": (NomotoModel, lambda kv: f"auv: {{model: !NomotoModel {{{kv}}}}}\n"),
+    "auv.model:remus": (RemusModel, lambda kv: f"auv: {{model: !RemusModel {{{kv}}}}}\n"),
     "current[0]:uniform": (UniformCurrent, lambda kv: f"current:\n  - !UniformCurrent {{{kv}}}\n"),
     "current[0]:shear": (ShearCurrent, lambda kv: f"current:\n  - !ShearCurrent {{{kv}}}\n"),
     # An eddy needs its core radius: given, unless it is the field under test.

@@ -425,7 +425,7 @@ def test_current_and_vehicle_are_set_in_every_episode_and_recorded(tmp_path, cap
 @pytest.mark.parametrize("argv,message", [
     (["--current", "0"], "--current: must be > 0 and <= 5 m/s, got 0"),
     (["--current", "nan"], "--current: must be > 0"),
-    (["--vehicle", "remus"], "--vehicle: must be one of kinematic, nomoto, got 'remus'"),
+    (["--vehicle", "submarine"], "--vehicle: must be one of kinematic, nomoto, remus, got 'submarine'"),
 ])
 def test_bad_current_or_vehicle_refused_in_one_line(argv, message, tmp_path, capsys):
     assert main(["bench", *TINY, *argv, "--out", str(tmp_path / "o")]) == 2

@@ -19,9 +19,10 @@ from pgoa_drake import limits as lim
 from pgoa_drake import yaml_check
 from pgoa_drake.world import generation as world_gen
 from pgoa_drake.world.currents import CurrentField
-from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
+from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, RemusModel, SonarConfig
 from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
+from pgoa_drake.vehicle import remus
 
 
 class ScenarioError(lim.FieldError):
@@ -368,6 +369,10 @@ def validate_scenario(s: Scenario) -> None:
     for name in ("cruise_speed", "avoidance_speed"):
         if getattr(a, name) > a.max_speed:
             raise ScenarioError(f"auv.{name}", f"exceeds auv.max_speed ({a.max_speed})")
+    if isinstance(a.model, RemusModel):
+        reason = remus.unstable_reason(a, a.model)
+        if reason is not None:
+            raise ScenarioError("auv.model", reason)
     if s.start.speed is not None and s.start.speed > a.max_speed:
         raise ScenarioError("start.speed", f"exceeds auv.max_speed ({a.max_speed:g} m/s), got {s.start.speed:g}")
     if s.perception.safety_distance != a.safety_distance:

@@ -1,44 +1,58 @@
-"""AuvPlant: the vehicle model (Eq 3 kinematics, or Nomoto steering) as a discrete-time Drake system."""
+"""AuvPlant: the vehicle model (Eq 3 kinematics, Nomoto steering or the REMUS-class 3-DOF model) as a
+discrete-time Drake system."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from pgoa_drake.config import AuvConfig, NomotoModel
+from pgoa_drake.config import AuvConfig, NomotoModel, RemusModel
 from pgoa_drake.vehicle import kinematics as vehicle
-from pgoa_drake.vehicle import nomoto
+from pgoa_drake.vehicle import nomoto, remus
 
 STATE_FIELDS = ("x", "y", "psi", "u")
 STEERING_FIELDS = ("r", "delta")
-"""The extra state of a steering model: heading rate [rad/s], rudder angle [rad]."""
+"""The extra state of the Nomoto model: heading rate [rad/s], rudder angle [rad]."""
+
+
+def extra_fields(config: AuvConfig) -> tuple[str, ...]:
+    """The state `config.model` has beyond [x, y, psi, u] (the ``steering`` output)."""
+    if isinstance(config.model, NomotoModel):
+        return STEERING_FIELDS
+    if isinstance(config.model, RemusModel):
+        return remus.EXTRA_FIELDS
+    return ()
 
 
 class AuvPlant(LeafSystem):
-    """State [x, y, psi, u] (and with ``config.model`` a :class:`~pgoa_drake.config.NomotoModel`
-    also [r, delta]), updated every ``config.dt`` by :func:`pgoa_drake.vehicle.kinematics.step`
-    or :func:`pgoa_drake.vehicle.nomoto.step`.
+    """State [x, y, psi, u] and the model's extra state (:func:`extra_fields`: [r, delta] for a
+    :class:`~pgoa_drake.config.NomotoModel`, [v, r, delta, rate_integral] for a
+    :class:`~pgoa_drake.config.RemusModel`), updated every ``config.dt`` by
+    :func:`pgoa_drake.vehicle.kinematics.step`, :func:`pgoa_drake.vehicle.nomoto.step` or
+    :func:`pgoa_drake.vehicle.remus.step`.
 
     Inputs ``heading_rate_cmd`` (1) [rad/s] and ``speed_cmd`` (1) [m/s], and with
     `in_current` ``water_velocity`` (2) [m/s], the water's velocity where the AUV is; output
-    ``state`` (4), and for a steering model ``steering`` (2: r, delta). Without
-    `in_current` the water is still (the paper).
+    ``state`` (4; u is the surge speed through the water), and for a dynamic model
+    ``steering`` (its extra state). Without `in_current` the water is still (the paper).
     """
 
     def __init__(self, config: AuvConfig, initial_state=(0.0, 0.0, 0.0, 0.0), in_current: bool = False):
         super().__init__()
         self.config = config
-        self.steered = isinstance(config.model, NomotoModel)
+        self.extra = extra_fields(config)
+        self.steered = bool(self.extra)
+        self._remus = remus.RemusDynamics.of(config, config.model) if isinstance(config.model, RemusModel) else None
         self._heading_rate = self.DeclareVectorInputPort("heading_rate_cmd", 1)
         self._speed = self.DeclareVectorInputPort("speed_cmd", 1)
         self._water = self.DeclareVectorInputPort("water_velocity", 2) if in_current else None
-        x0 = np.concatenate([np.asarray(initial_state, float), np.zeros(2 if self.steered else 0)])
+        x0 = np.concatenate([np.asarray(initial_state, float), np.zeros(len(self.extra))])
         self._state_index = self.DeclareDiscreteState(BasicVector(x0))
         if self.steered:
             ticket = {self.discrete_state_ticket(self._state_index)}
             self.DeclareVectorOutputPort("state", 4, lambda c, o: o.SetFromVector(self._full(c)[:4]),
                                          prerequisites_of_calc=ticket)
-            self.DeclareVectorOutputPort("steering", 2, lambda c, o: o.SetFromVector(self._full(c)[4:]),
+            self.DeclareVectorOutputPort("steering", len(self.extra), lambda c, o: o.SetFromVector(self._full(c)[4:]),
                                          prerequisites_of_calc=ticket)
         else:
             self.DeclareStateOutputPort("state", self._state_index)
@@ -52,12 +66,16 @@ class AuvPlant(LeafSystem):
         r = self._heading_rate.Eval(context)[0]
         u_cmd = self._speed.Eval(context)[0]
         water = (0.0, 0.0) if self._water is None else self._water.Eval(context)
-        new = (nomoto.step(x, r, u_cmd, self.config, self.config.model, water) if self.steered
-               else vehicle.step(x, r, u_cmd, self.config, water))
+        if self._remus is not None:
+            new = remus.step(x, r, u_cmd, self._remus, water)
+        elif self.steered:
+            new = nomoto.step(x, r, u_cmd, self.config, self.config.model, water)
+        else:
+            new = vehicle.step(x, r, u_cmd, self.config, water)
         discrete_state.set_value(self._state_index, new)
         return EventStatus.Succeeded()
 
     def set_state(self, context, state) -> None:
-        """Set [x, y, psi, u] in this system's `context` (a steering model's r and delta to 0)."""
+        """Set [x, y, psi, u] in this system's `context` (a dynamic model's extra state to 0)."""
         x = np.asarray(state, float)
-        context.SetDiscreteState(self._state_index, np.concatenate([x, np.zeros(2)]) if self.steered else x)
+        context.SetDiscreteState(self._state_index, np.concatenate([x, np.zeros(len(self.extra))]))

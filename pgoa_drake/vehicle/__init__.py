@@ -1,1 +1,1 @@
-"""Vehicle models: Eq 1-3 kinematics."""
+"""Vehicle models: Eq 1-3 kinematics, Nomoto steering, and a REMUS-class 3-DOF manoeuvring model."""

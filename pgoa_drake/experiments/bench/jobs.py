@@ -105,8 +105,9 @@ def with_faults(scenario, faults: dict[str, dict[str, float]]):
                                    for section, fields in faults.items()})
 
 
-VEHICLES = ("kinematic", "nomoto")
-"""``--vehicle``: the vehicle model of every episode (config.KinematicModel, config.NomotoModel)."""
+VEHICLES = ("kinematic", "nomoto", "remus")
+"""``--vehicle``: the vehicle model of every episode (config.KinematicModel, config.NomotoModel,
+config.RemusModel), each with its defaults."""
 MAX_CURRENT_PEAK = 5.0
 """The largest ``--current`` [m/s]: above the vehicle's top speed nothing is a test of avoidance."""
 
@@ -140,7 +141,7 @@ def check_conditions(current_peak: float | None, vehicle: str | None) -> None:
 
 def with_conditions(scenario, conditions: Conditions, seed: int):
     """`scenario` under `conditions`; the current is drawn from (seed, 'curr')."""
-    from pgoa_drake.config import KinematicModel, NomotoModel
+    from pgoa_drake.config import KinematicModel, NomotoModel, RemusModel
     from pgoa_drake.world import currents
 
     scenario = with_faults(scenario, conditions.faults)
@@ -149,7 +150,7 @@ def with_conditions(scenario, conditions: Conditions, seed: int):
         scenario = dc.replace(scenario, current=currents.random_field(rng, scenario.world.bounds,
                                                                       conditions.current_peak))
     if conditions.vehicle is not None:
-        model = NomotoModel() if conditions.vehicle == "nomoto" else KinematicModel()
+        model = {"kinematic": KinematicModel, "nomoto": NomotoModel, "remus": RemusModel}[conditions.vehicle]()
         scenario = dc.replace(scenario, auv=dc.replace(scenario.auv, model=model))
     return scenario
 
