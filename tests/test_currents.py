@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake.config import AuvConfig
+from pgoa_drake.config import AuvConfig, KinematicModel, NomotoModel, RemusModel
 from pgoa_drake.experiments.scenario import load_scenario, parse_scenario, resolve_scenario
 from pgoa_drake.experiments.simulation import build_diagram, run_episode
 from pgoa_drake.systems.auv_plant import AuvPlant
@@ -69,9 +69,10 @@ def test_ocean_current_system_through_context():
     np.testing.assert_allclose(system.GetOutputPort("water_velocity").Eval(context), expected)
 
 
-def test_plant_drifts_with_a_uniform_current_against_the_closed_form():
-    """Zero speed, zero turn: the AUV moves with the water, x(t) = x0 + c t."""
-    cfg = AuvConfig()
+@pytest.mark.parametrize("model", [KinematicModel(), NomotoModel(), RemusModel()], ids=["kinematic", "nomoto", "remus"])
+def test_plant_drifts_with_a_uniform_current_against_the_closed_form(model):
+    """Zero speed, zero turn: the AUV moves with the water, x(t) = x0 + c t, on every model."""
+    cfg = AuvConfig(model=model)
     plant = AuvPlant(cfg, initial_state=(1.0, 2.0, 0.3, 0.0), in_current=True)
     context = plant.CreateDefaultContext()
     plant.GetInputPort("heading_rate_cmd").FixValue(context, [0.0])

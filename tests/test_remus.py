@@ -112,7 +112,8 @@ def test_the_autopilot_holds_a_straight_course_from_a_disturbance():
     assert abs(s[5]) < 1e-6 and abs(s[4]) < 1e-6
 
 
-def test_plant_through_context_steps_as_the_model_and_drifts_with_the_water():
+def test_plant_through_context_steps_as_the_model():
+    """(Its drift with a uniform current is tested with the other models, test_currents.py.)"""
     plant = AuvPlant(AUV, initial_state=(1.0, 2.0, 0.0, 2.0), in_current=True)
     ctx = plant.CreateDefaultContext()
     plant.GetInputPort("heading_rate_cmd").FixValue(ctx, [0.05])
@@ -123,15 +124,6 @@ def test_plant_through_context_steps_as_the_model_and_drifts_with_the_water():
     expected = _run(0.05, 1.0, state=[1.0, 2.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0])[-1]
     np.testing.assert_allclose(plant.GetOutputPort("state").Eval(ctx), expected[:4])
     np.testing.assert_allclose(plant.GetOutputPort("steering").Eval(ctx), expected[4:])
-    # At rest with no commands, the vehicle goes with a uniform current: x = x0 + c t.
-    still = AuvPlant(AUV, initial_state=(0.0, 0.0, 0.3, 0.0), in_current=True)
-    ctx = still.CreateDefaultContext()
-    still.GetInputPort("heading_rate_cmd").FixValue(ctx, [0.0])
-    still.GetInputPort("speed_cmd").FixValue(ctx, [0.0])
-    still.GetInputPort("water_velocity").FixValue(ctx, [0.4, -0.3])
-    for _ in range(100):
-        ctx.SetDiscreteState(still.EvalUniquePeriodicDiscreteUpdate(ctx))
-    np.testing.assert_allclose(still.GetOutputPort("state").Eval(ctx), [4.0, -3.0, 0.3, 0.0], atol=1e-9)
 
 
 def test_an_unstable_remus_model_is_refused_in_one_line(tmp_path, capsys):
