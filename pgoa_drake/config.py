@@ -60,7 +60,8 @@ class RemusModel:
     which saturates and moves at a limited rate; a speed loop sets the thrust. The model is
     checked when the scenario loads: the autopilot must make its linearised sway-yaw loop
     stable (Prestero's hull alone is not: its Munk moment N_uv makes the linear model
-    diverge, and only the cross-flow drag bounds the turn it drifts into)."""
+    diverge, and only the cross-flow drag bounds the turn it drifts into), and its full-fin
+    turn must be no wider than ``AuvConfig.min_turn_radius``, the turn the planners plan with."""
 
     reference_length: float = 1.33
     """Length of the vehicle the coefficients are for [m] (Prestero's REMUS)."""

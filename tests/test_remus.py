@@ -46,32 +46,27 @@ def _steady_turn_of_the_source(delta: float, u: float) -> tuple[float, float]:
     return float(x[0]), float(x[1])
 
 
-def test_the_steady_turn_at_full_fin_is_the_sources_and_about_4_7_lengths_in_radius():
-    """Fin held at +max_fin_deg on a 5 m vehicle at 2 m/s: the simulated turn settles where the
-    source's equations balance (Froude scaling: r l / u and v / u are the 1.33 m vehicle's at any
-    speed), a turn of 4.7 lengths in radius, inside the paper's R_turn = 5 l_o."""
-    delta, u = math.radians(MODEL.max_fin_deg), 2.0
-    v, r = 0.0, 0.0
-    for _ in range(3000):                       # 300 s at dt, RK4 as the model steps
-        def rates(v, r):
-            return np.array(DYN.accelerations(u, v, r, delta, 0.0)[1:])
-        k1 = rates(v, r); k2 = rates(*(np.array([v, r]) + 0.05 * k1))
-        k3 = rates(*(np.array([v, r]) + 0.05 * k2)); k4 = rates(*(np.array([v, r]) + 0.1 * k3))
-        v, r = np.array([v, r]) + 0.1 / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    v_src, r_src = _steady_turn_of_the_source(delta, 1.5)
-    assert v / u == pytest.approx(v_src / 1.5, rel=1e-4)
-    assert r * AUV.length / u == pytest.approx(r_src * MODEL.reference_length / 1.5, rel=1e-4)
-    radius = math.hypot(u, v) / abs(r)
-    assert radius / AUV.length == pytest.approx(4.75, abs=0.05)
-    assert radius < AUV.min_turn_radius
+def test_the_steady_turn_at_full_fin_is_the_sources_and_4_75_lengths_in_radius():
+    """Fin held at max_fin_deg: the model's steady turn is where the source's equations
+    balance (Froude scaling: the radius in lengths is the 1.33 m vehicle's), 4.75 lengths in
+    radius, inside the paper's R_turn = 5 l_o; a narrower fin limit that cannot turn on
+    R_turn is refused."""
+    v_src, r_src = _steady_turn_of_the_source(math.radians(MODEL.max_fin_deg), 1.5)
+    source_lengths = math.hypot(1.5, v_src) / abs(r_src) / MODEL.reference_length
+    radius = remus.full_fin_turn_radius(DYN)
+    assert radius / AUV.length == pytest.approx(source_lengths, rel=1e-4)
+    assert radius / AUV.length == pytest.approx(4.75, abs=0.01)
+    assert remus.unflyable_reason(AUV, MODEL) is None
+    assert "turns on 29.6 m, wider than auv.min_turn_radius (25 m)" in remus.unflyable_reason(
+        AUV, dc.replace(MODEL, max_fin_deg=6.0))
 
 
 def test_the_hull_alone_is_unstable_and_the_autopilot_makes_it_stable():
     """Prestero's coefficients give a directionally unstable hull (the Munk moment N_uv):
     without the autopilot's feedback a linear eigenvalue is positive; with it all are negative."""
-    assert remus.unstable_reason(AUV, MODEL) is None
+    assert remus.unflyable_reason(AUV, MODEL) is None
     open_loop = dc.replace(MODEL, rate_gain=0.0, rate_integral_gain=0.0)
-    assert "real part 0.176" in remus.unstable_reason(AUV, open_loop)
+    assert "real part 0.176" in remus.unflyable_reason(AUV, open_loop)
     assert np.linalg.eigvals(DYN.linear_sway_yaw(2.0)).real.max() < 0.0
 
 

@@ -370,7 +370,7 @@ def validate_scenario(s: Scenario) -> None:
         if getattr(a, name) > a.max_speed:
             raise ScenarioError(f"auv.{name}", f"exceeds auv.max_speed ({a.max_speed})")
     if isinstance(a.model, RemusModel):
-        reason = remus.unstable_reason(a, a.model)
+        reason = remus.unflyable_reason(a, a.model)
         if reason is not None:
             raise ScenarioError("auv.model", reason)
     if s.start.speed is not None and s.start.speed > a.max_speed:

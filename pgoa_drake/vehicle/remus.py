@@ -119,11 +119,29 @@ RK4_STEP_LIMIT = 2.5
 reaches 2.78 on the real axis)."""
 
 
-def unstable_reason(auv: AuvConfig, model: RemusModel) -> str | None:
+def full_fin_turn_radius(dyn: RemusDynamics, seconds: float = 300.0) -> float:
+    """Radius [m] of the steady turn with the fin held at its limit, at 1 m/s of surge (the
+    same at every speed: every term of the sway and yaw equations goes with u^2 at a given
+    v / u and r l / u), by stepping the two equations from straight running for `seconds`."""
+    delta, dt = math.radians(dyn.model.max_fin_deg), 0.05
+    v = r = 0.0
+    for _ in range(int(seconds / dt)):
+        k1 = dyn.accelerations(1.0, v, r, delta, 0.0)
+        k2 = dyn.accelerations(1.0, v + 0.5 * dt * k1[1], r + 0.5 * dt * k1[2], delta, 0.0)
+        k3 = dyn.accelerations(1.0, v + 0.5 * dt * k2[1], r + 0.5 * dt * k2[2], delta, 0.0)
+        k4 = dyn.accelerations(1.0, v + dt * k3[1], r + dt * k3[2], delta, 0.0)
+        v += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        r += dt / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+    return math.hypot(1.0, v) / abs(r) if r else math.inf
+
+
+def unflyable_reason(auv: AuvConfig, model: RemusModel) -> str | None:
     """Why this model cannot be flown, or None: a mass that is not positive, a closed-loop
     eigenvalue with a non-negative real part (the autopilot does not hold it straight; the
-    eigenvalues scale with the speed, so one speed decides for all), or a loop too fast for
-    auv.dt at max_speed. The cross-flow drags' signs are the fields' bounds."""
+    eigenvalues scale with the speed, so one speed decides for all), a loop too fast for
+    auv.dt at max_speed, or a full-fin turn wider than auv.min_turn_radius (the planners
+    would plan turns the vehicle cannot fly). The cross-flow drags' signs are the fields'
+    bounds."""
     c = scaled_coefficients(model, auv.length)
     mass = np.array([[c["mass"] - c["y_vdot"], -c["y_rdot"]], [-c["n_vdot"], c["izz"] - c["n_rdot"]]])
     if not (c["mass"] - c["x_udot"] > 0.0 and np.all(np.linalg.eigvalsh(0.5 * (mass + mass.T)) > 0.0)):
@@ -138,6 +156,11 @@ def unstable_reason(auv: AuvConfig, model: RemusModel) -> str | None:
     if fastest * auv.dt > RK4_STEP_LIMIT:
         return (f"its loop is too fast for auv.dt: an eigenvalue of {fastest:.3g} 1/s at max_speed needs "
                 f"dt <= {RK4_STEP_LIMIT / fastest:.3g} s")
+    radius = full_fin_turn_radius(dyn)
+    if not radius <= auv.min_turn_radius:
+        return (f"at full fin ({model.max_fin_deg:g} deg) it turns on {radius:.3g} m, wider than "
+                f"auv.min_turn_radius ({auv.min_turn_radius:g} m), the turn the planners plan with: raise "
+                f"max_fin_deg or min_turn_radius")
     return None
 
 
