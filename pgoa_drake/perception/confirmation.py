@@ -31,19 +31,23 @@ def tolerances(ranges: np.ndarray, distance: float, range_fraction: float) -> np
     return distance + range_fraction * np.asarray(ranges, float)
 
 
-def return_polyline(points: np.ndarray, d_b: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The pieces of the polyline through one ping's returns: ends A, B (s, 2) and the
-    beams (s, 2) of their ends.
-
-    ``points`` (n_beams, 2), NaN rows where a beam has no return. Every return is a piece
-    of zero length; consecutive returning beams i < j are joined when j - i <=
-    MAX_LINK_SPAN and their points are closer than ``d_b * (j - i)``.
-    """
+def links(points: np.ndarray, d_b: float) -> tuple[np.ndarray, np.ndarray]:
+    """The returning beams of one ping (``points`` (n_beams, 2), NaN rows where a beam has
+    no return), and which consecutive ones are joined: (beams (m,), linked (m - 1,) bool,
+    beams[k] to beams[k + 1]). Beams i < j are joined when j - i <= MAX_LINK_SPAN and their
+    points are closer than ``d_b * (j - i)``."""
     beams = np.flatnonzero(~np.isnan(points[:, 0]))
     p = points[beams]
     gap = np.hypot(*(p[1:] - p[:-1]).T)
     span = np.diff(beams)
-    linked = (span <= MAX_LINK_SPAN) & (gap < d_b * span)
+    return beams, (span <= MAX_LINK_SPAN) & (gap < d_b * span)
+
+
+def return_polyline(points: np.ndarray, d_b: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pieces of the polyline through one ping's returns (:func:`links`): ends A, B
+    (s, 2) and the beams (s, 2) of their ends; every return is also a piece of zero length."""
+    beams, linked = links(points, d_b)
+    p = points[beams]
     a = np.concatenate([p, p[:-1][linked]])
     b = np.concatenate([p, p[1:][linked]])
     ends = np.concatenate([np.stack([beams, beams], axis=1),
@@ -96,10 +100,9 @@ def confirmed(points: np.ndarray, ranges: np.ndarray, history: np.ndarray, d_b: 
     for previous in history:
         if not np.isfinite(previous).any():         # not yet filled: nothing confirms
             return np.zeros_like(keep)
-        _, _, ends = return_polyline(previous, d_b)
+        returning, linked = links(previous, d_b)
         joined = np.full(n, -1)
-        link = ends[:, 0] != ends[:, 1]
-        joined[ends[link, 0]] = ends[link, 1]
+        joined[returning[:-1][linked]] = returning[1:][linked]
         a = previous[start]                                                 # (m, K, 2)
         has = inside & ~np.isnan(a[..., 0])
         a = np.where(has[..., None], a, 0.0)
