@@ -63,6 +63,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, help="simulated time limit [s], overriding the scenario's")
     run.add_argument("--plot", metavar="PATH", help="write a trajectory figure (PNG, PDF, SVG)")
     run.add_argument("--log", metavar="PATH.csv", help="write the logged trajectory as CSV")
+    run.add_argument("--html", metavar="PATH.html", help="write an animated replay (Meshcat, seen from above) "
+                     "as one self-contained HTML page")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     sc = sub.add_parser("scenario", help="print the resolved scenario (random obstacles written out)")
     sc.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
@@ -96,6 +98,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="give every episode a random current (uniform, eddies, a tide) drawn from its "
                         "seed, peaking at PEAK m/s")
     b.add_argument("--vehicle", metavar="MODEL", help="vehicle model of every episode: kinematic, nomoto or remus")
+    b.add_argument("--html-failures", action="store_true",
+                   help="write a Meshcat replay (OUT/replays/KIND_PLANNER_SEED.html) of every episode that did "
+                   "not reach its target")
     f = sub.add_parser("figures", help="paper-style figures: trajectories (Fig. 13-15), costs (Fig. 16)")
     f.add_argument("--out", required=True, metavar="DIR", help="output directory")
     f.add_argument("--seed", type=int, default=1, help="seed of every episode (default 1)")
@@ -161,7 +166,8 @@ def _load(args, planner: str | None = None):
 
 
 def _check_outputs(args) -> None:
-    """The --plot and --log paths can be written (before the episode runs)."""
+    """The --plot, --log and --html paths can be written, and are not one file (before the
+    episode runs)."""
     from pgoa_drake.outputs import check_output, plot_formats
     from pgoa_drake.experiments.scenario import ScenarioError
 
@@ -169,8 +175,15 @@ def _check_outputs(args) -> None:
         check_output(args.plot, "--plot", plot_formats())
     if args.log is not None:
         check_output(args.log, "--log")
-    if args.plot is not None and args.log is not None and os.path.abspath(args.plot) == os.path.abspath(args.log):
-        raise ScenarioError("--log", "is the --plot path too", args.log)
+    if args.html is not None:
+        check_output(args.html, "--html", {"html": "an HTML page", "htm": "an HTML page"})
+    seen = {}
+    for option, path in (("--plot", args.plot), ("--log", args.log), ("--html", args.html)):
+        if path is None:
+            continue
+        if os.path.abspath(path) in seen:
+            raise ScenarioError(option, f"is the {seen[os.path.abspath(path)]} path too", path)
+        seen[os.path.abspath(path)] = option
 
 
 def _cmd_run(args) -> int:
@@ -192,11 +205,16 @@ def _cmd_run(args) -> int:
             plot_episode(episode, f, format=os.path.splitext(args.plot)[1][1:].lower())
     if args.log:
         write_log_csv(episode, args.log)
+    if args.html:
+        from pgoa_drake.outputs import replacing
+        from pgoa_drake.visualisation.replay import write_html
+        with replacing(args.html, "w", encoding="utf-8") as f:
+            write_html(episode, f)
     if args.json:
         print(json.dumps({k: _json_value(v) for k, v in episode.metrics.items()}))
     else:
         _print_summary(episode.metrics)
-        for what, path in (("figure", args.plot), ("log", args.log)):
+        for what, path in (("figure", args.plot), ("log", args.log), ("replay", args.html)):
             if path:
                 print(f"  wrote {what}: {path}")
     return 0
@@ -258,7 +276,8 @@ def _cmd_bench(args) -> int:
                                    scenarios=directory, wall_limit_s=args.episode_timeout,
                                    resume=args.resume,
                                    episodes_per_worker=args.episodes_per_worker, faults=faults,
-                                   current_peak=args.current, vehicle=args.vehicle)
+                                   current_peak=args.current, vehicle=args.vehicle,
+                                   html_failures=args.html_failures)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

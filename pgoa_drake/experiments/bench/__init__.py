@@ -46,6 +46,7 @@ from pgoa_drake.experiments.bench.episode import (
     EpisodeWallTimeout,
     _wall_limit,
     conditioned_job_scenario,
+    job_scenario,
     resident_mb,
     run_job,
 )
@@ -202,18 +203,22 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               wall_limit_s: float | None = EPISODE_WALL_LIMIT_S, resume: bool = False,
               episodes_per_worker: int = EPISODES_PER_WORKER,
               runner: Callable[[tuple], dict] = run_job, faults: dict | None = None,
-              current_peak: float | None = None, vehicle: str | None = None) -> list[dict]:
+              current_peak: float | None = None, vehicle: str | None = None,
+              html_failures: bool = False) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
     (run it with the same options). `faults` (:func:`parse_faults`) are set in every
     episode's scenario, and written to `out`/faults.json; with `current_peak` [m/s] every
     episode gets a random current of that peak drawn from its seed, and with `vehicle`
-    that vehicle model (both written to `out`/conditions.json)."""
+    that vehicle model (both written to `out`/conditions.json). With `html_failures`, every
+    episode that did not reach its target is run again and its Meshcat replay written to
+    `out`/replays/KIND_PLANNER_SEED.html (:func:`write_failure_replays`)."""
     check_conditions(current_peak, vehicle)
     conditions = Conditions(faults or {}, current_peak, vehicle)
+    scenario_of = functools.partial(conditioned_job_scenario, conditions) if conditions else job_scenario
     if conditions:
-        runner = functools.partial(runner, scenario_of=functools.partial(conditioned_job_scenario, conditions))
+        runner = functools.partial(runner, scenario_of=scenario_of)
     if episodes_per_worker < 1:
         raise BenchError(f"--episodes-per-worker: must be >= 1, got {episodes_per_worker}")
     progress = sys.stderr if progress else None
@@ -252,4 +257,34 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
     if conditions.summary():
         (out / "conditions.json").write_text(json.dumps(conditions.summary(), indent=1, sort_keys=True) + "\n")
     (out / JOURNAL).unlink()
+    if html_failures:
+        write_failure_replays(rows, jobs, out / "replays", scenario_of, progress)
     return rows
+
+
+def write_failure_replays(rows: list[dict], jobs: list[tuple], directory: Path,
+                          scenario_of: Callable[[tuple], object] = job_scenario, progress=None) -> list[Path]:
+    """Run every job whose row did not reach its target again (episodes are deterministic:
+    the same seed gives the same run) and write its Meshcat replay to
+    `directory`/KIND_PLANNER_SEED.html; returns the pages written."""
+    from pgoa_drake.experiments.simulation import run_episode
+    from pgoa_drake.outputs import replacing
+    from pgoa_drake.visualisation.replay import write_html
+
+    by_key = {episode_key(j): j for j in jobs}
+    failed = [r for r in rows if r["outcome"] != "reached" and episode_key(r) in by_key]
+    written = []
+    if failed:
+        directory.mkdir(parents=True, exist_ok=True)
+    for i, row in enumerate(failed):
+        job = by_key[episode_key(row)]
+        path = directory / f"{row['kind']}_{row['planner']}_{row['seed']}.html"
+        if progress is not None:
+            progress.write(f"\rreplay {i + 1}/{len(failed)}: {path.name}")
+        episode = run_episode(scenario_of(job))
+        with replacing(str(path), "w", encoding="utf-8") as f:
+            write_html(episode, f)
+        written.append(path)
+    if failed and progress is not None:
+        progress.write("\n")
+    return written
