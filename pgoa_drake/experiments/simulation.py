@@ -86,11 +86,13 @@ class EpisodeDiagram:
 
 
 def build_diagram(scenario: Scenario, world: World | None = None,
-                  planner_system=None) -> EpisodeDiagram:
+                  planner_system=None, extend=None) -> EpisodeDiagram:
     """Wire plant, sonar, mission, planner and guidance for a *resolved* scenario.
 
     `planner_system` swaps in any LeafSystem with the planner port contract; by default
-    the scenario's planner is built.
+    the scenario's planner is built. `extend(builder, systems)`, if given, is called before
+    the diagram is built, with the systems by name, to rewire or add to it (the Gymnasium
+    environment takes the plant's commands from an exported action port so).
     """
     world = world or world_from_scenario(scenario)
     builder = DiagramBuilder()
@@ -168,6 +170,8 @@ def build_diagram(scenario: Scenario, world: World | None = None,
         scenario.planner.replan_period
     slow_loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, slow)
                     for name, (sys, port) in SLOW_LOGGED_PORTS.items()}
+    if extend is not None:
+        extend(builder, systems)
     return EpisodeDiagram(builder.Build(), systems, loggers, slow_loggers, world, scenario, logged)
 
 
