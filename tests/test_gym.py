@@ -13,7 +13,9 @@ import pgoa_drake.gym  # noqa: F401  (registers the environment)
 from pgoa_drake.experiments.scenario import (PolygonObstacle, Scenario, StartConfig, Waypoint, load_scenario,
                                              resolve_scenario)
 from pgoa_drake.experiments.simulation import run_episode
-from pgoa_drake.gym.env import EXPERT_ACTION, AgentObservation, AuvAvoidEnv, CommandSource, PgoaExpert
+from gymnasium.utils.env_checker import check_env
+
+from pgoa_drake.gym.env import AgentObservation, AuvAvoidEnv, CommandSource, PgoaExpert
 
 OPEN = Scenario(name="open", duration=60.0, start=StartConfig(position=[200.0, 1000.0], psi_deg=0.0, speed=2.0),
                 mission=[Waypoint(position=[1800.0, 1000.0])])
@@ -31,16 +33,17 @@ def test_make_gives_the_registered_env_with_its_spaces():
 
 def test_the_expert_flies_the_episode_of_pgoa_run_bit_for_bit():
     scenario = dc.replace(load_scenario("scenarios/paper_simple_convex.yaml"), duration=90.0)
-    env = AuvAvoidEnv(scenario=scenario)
-    observation, _ = env.reset(seed=scenario.seed)
-    expert, steps = PgoaExpert(), 0
+    env = PgoaExpert(AuvAvoidEnv(scenario=scenario))
+    env.reset(seed=scenario.seed)
+    steps = 0
     while True:
-        observation, _, terminated, truncated, info = env.step(expert(observation))
+        _, _, terminated, truncated, info = env.step()
         steps += 1
         if terminated or truncated:
             break
     assert truncated and not terminated and info["outcome"] == "timeout" and steps == 900
-    flown = env.built.loggers["state"].FindLog(env.simulator.get_context()).data().T
+    u = env.unwrapped
+    flown = u.built.loggers["state"].FindLog(u.simulator.get_context()).data().T
     episode = run_episode(scenario)
     np.testing.assert_array_equal(flown, episode.log["state"])
 
@@ -105,13 +108,57 @@ def test_observation_through_a_context():
     assert obs[-1] == pytest.approx(bound)                           # 1 rad/s clamped to u / R_turn
 
 
-def test_command_source_through_a_context_takes_the_action_or_where_nan_the_expert():
+def test_command_source_through_a_context_takes_the_action_or_the_expert():
     system = CommandSource()
     ctx = system.CreateDefaultContext()
     system.GetInputPort("expert").FixValue(ctx, [0.05, 2.0])
     system.GetInputPort("action").FixValue(ctx, [-0.1, 3.0])
+    system.GetInputPort("use_expert").FixValue(ctx, [0.0])
     assert system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0] == -0.1
     assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 3.0
-    system.GetInputPort("action").FixValue(ctx, EXPERT_ACTION)
+    system.GetInputPort("use_expert").FixValue(ctx, [1.0])
     assert system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0] == 0.05
     assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 2.0
+
+
+def test_check_env_passes():
+    check_env(AuvAvoidEnv(scenario=OPEN, time_step=1.0), skip_render_check=True)
+
+
+def test_the_same_seed_gives_the_same_observations():
+    runs = []
+    for _ in range(2):
+        env = AuvAvoidEnv(kind="dense", time_step=1.0)
+        env.action_space.seed(7)
+        observations = [env.reset(seed=5)[0]]
+        observations += [env.step(env.action_space.sample())[0] for _ in range(30)]
+        runs.append(np.array(observations))
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_a_random_agent_episode_ends_with_an_outcome():
+    env = AuvAvoidEnv(scenario=dc.replace(OPEN, duration=200.0), time_step=2.0)
+    env.action_space.seed(1)
+    env.reset(seed=1)
+    for _ in range(200):
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            break
+    assert info["outcome"] in ("reached", "collision", "timeout", "out_of_bounds", "stuck")
+
+
+@pytest.mark.parametrize("action", [[math.nan, 2.0], [0.0, math.inf], [1.0]])
+def test_a_nan_or_malformed_action_is_refused(action):
+    env = AuvAvoidEnv(scenario=OPEN)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="action must be 2 finite numbers"):
+        env.step(action)
+
+
+def test_an_action_outside_the_box_is_clipped_to_it():
+    env = AuvAvoidEnv(scenario=OPEN, time_step=1.0)
+    env.reset(seed=1)
+    env.step([0.0, 50.0])
+    source = env.built.systems["command_source"]
+    ctx = source.GetMyContextFromRoot(env.simulator.get_context())
+    assert source.GetOutputPort("speed_cmd").Eval(ctx)[0] == env.action_space.high[1] == 5.0

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import io
 import re
+import shutil
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -43,12 +46,12 @@ def test_the_replay_holds_the_episode_and_its_page_is_self_contained(short_episo
     n = len(short_episode.world.polygons)
     for path in [f"/pgoa/obstacles/{i}" for i in range(n)] + [
             "/pgoa/auv/hull", "/pgoa/auv/marker", "/pgoa/auv/sonar_fan", "/pgoa/targets/0", "/pgoa/guidance",
-            "/pgoa/path/0", "/pgoa/path/58"]:
+            "/pgoa/path/0", "/pgoa/path/57"]:      # the path in 5 s pieces: frames 0, 3, ..., 57
         assert meshcat.HasPath(path), path
     # The first obstacle comes into view after about a minute: returns and remembered points then.
     assert any(meshcat.HasPath(f"/pgoa/returns/{f}") for f in range(60))
     assert any(meshcat.HasPath(f"/pgoa/memory/{f}") for f in range(60))
-    assert not meshcat.HasPath(f"/pgoa/obstacles/{n}") and not meshcat.HasPath("/pgoa/path/60")
+    assert not meshcat.HasPath(f"/pgoa/obstacles/{n}") and not meshcat.HasPath("/pgoa/path/58")
     recording = meshcat.get_mutable_recording()
     assert recording.autoplay() and recording.repetitions() == 1 and recording.clamp_when_finished()
     assert recording.frame(120.0 / 4.0) == 300          # 120 s played 4 times faster, at 10 frames a second
@@ -110,3 +113,34 @@ def test_bench_writes_a_replay_of_every_episode_that_did_not_arrive(tmp_path, ca
     assert pages == ["simple_direct_1.html", "simple_direct_2.html"]
     rows = (tmp_path / "b" / "episodes.csv").read_text()
     assert rows.count("timeout") == 2
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+BROWSER_OWN_HOSTS = ("google.com", "gvt1.com", "googleapis.com", "gstatic.com")
+"""Hosts of Chromium's own background services (sign-in, time, spelling): not the page's."""
+
+
+def _screenshot(page: Path, out: Path, virtual_ms: int, net_log: Path | None = None) -> np.ndarray:
+    args = [CHROMIUM, "--headless=new", "--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+            "--disable-background-networking", "--no-first-run", "--window-size=600,600",
+            f"--virtual-time-budget={virtual_ms}", f"--screenshot={out}", page.as_uri()]
+    if net_log is not None:
+        args.insert(1, f"--log-net-log={net_log}")
+    subprocess.run(args, check=True, capture_output=True, timeout=180)
+    import matplotlib.image
+
+    return (matplotlib.image.imread(out)[..., :3] * 255).astype(np.uint8)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (.ci/run installs it with apt-get)")
+def test_the_vortex_replay_renders_in_a_headless_browser_moves_and_fetches_nothing(tmp_path):
+    episode = run_episode(load_scenario("scenarios/paper_vortex.yaml"))
+    page = tmp_path / "vortex.html"
+    replay.write_html(episode, page, speed=100.0)          # 100 s of the episode a second of the page
+    early = _screenshot(page, tmp_path / "early.png", 1500, net_log=tmp_path / "net.json")
+    late = _screenshot(page, tmp_path / "late.png", 6000)
+    for image in (early, late):
+        assert (image.min(axis=2) < 240).mean() > 0.01     # not blank: the obstacles at least
+    assert (np.abs(early.astype(int) - late.astype(int)).max(axis=2) > 30).sum() > 50   # the AUV moved
+    urls = re.findall(r'"url":"(https?://[^"/]+)', (tmp_path / "net.json").read_text())
+    assert [u for u in urls if not u.endswith(BROWSER_OWN_HOSTS)] == []

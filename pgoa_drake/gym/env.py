@@ -4,12 +4,13 @@ The Diagram is the one ``pgoa run`` simulates (:func:`~pgoa_drake.experiments.si
 with the plant's commands taken from the agent's action instead of the LOS guidance. The
 planner and the guidance still run, so every step also reports what PGOA would command
 there (``info["expert_action"]``: labels for imitation on the agent's own states), and
-:class:`PgoaExpert` hands every step to PGOA (the episode of ``pgoa run``, bit for bit).
+:class:`PgoaExpert` (a wrapper) lets PGOA fly every step (the episode of ``pgoa run``, bit
+for bit).
 
 - **Action** (``Box``, 2): [heading-rate command (rad/s), speed command (m/s)] within
   +-max_heading_rate(max_speed) and [0, max_speed]; the plant clamps the rate further to
-  u / R_turn at the speed it has. An action of NaN (:data:`EXPERT_ACTION`) hands the
-  step to PGOA.
+  u / R_turn at the speed it has. An action outside the box is clipped to it; NaN or
+  infinity is a ValueError and never reaches the plant.
 - **Observation** (``Box``, n_beams + 4, each in [-1, 1] or [0, 1]): the sonar ranges over
   the sonar's range (1 where a beam returns nothing), the target's bearing from the heading
   over pi, the target's distance over the world's diagonal, the speed over max_speed, and
@@ -84,19 +85,21 @@ class AgentObservation(LeafSystem):
 
 
 class CommandSource(LeafSystem):
-    """The plant's [heading-rate, speed] command: the agent's ``action``, or, where the action
-    is NaN, PGOA's ``expert`` command (the LOS guidance's), evaluated as the plant updates."""
+    """The plant's [heading-rate, speed] command: the agent's ``action``, or, with
+    ``use_expert`` > 0.5, PGOA's ``expert`` command (the LOS guidance's), evaluated as the
+    plant updates."""
 
     def __init__(self):
         super().__init__()
         self.DeclareVectorInputPort("action", 2)
         self.DeclareVectorInputPort("expert", 2)
+        self.DeclareVectorInputPort("use_expert", 1)
         self.DeclareVectorOutputPort("heading_rate_cmd", 1, lambda c, o: o.SetFromVector(self._pick(c)[:1]))
         self.DeclareVectorOutputPort("speed_cmd", 1, lambda c, o: o.SetFromVector(self._pick(c)[1:]))
 
     def _pick(self, context) -> np.ndarray:
-        action = self.get_input_port(0).Eval(context)
-        return np.where(np.isnan(action), self.get_input_port(1).Eval(context), action)
+        use_expert = self.get_input_port(2).Eval(context)[0] > 0.5
+        return self.get_input_port(1 if use_expert else 0).Eval(context)
 
 
 class TopDownImage(LeafSystem):
@@ -164,6 +167,7 @@ def _agent_wiring(scenario, world, image_size: int):
             builder.Disconnect(los.GetOutputPort(name), plant.GetInputPort(name))
         source = builder.AddNamedSystem("command_source", CommandSource())
         builder.ExportInput(source.GetInputPort("action"), "action")
+        builder.ExportInput(source.GetInputPort("use_expert"), "use_expert")
         builder.Connect(source.GetOutputPort("heading_rate_cmd"), plant.GetInputPort("heading_rate_cmd"))
         builder.Connect(source.GetOutputPort("speed_cmd"), plant.GetInputPort("speed_cmd"))
         expert = builder.AddNamedSystem("expert_command", Multiplexer(2))
@@ -251,9 +255,10 @@ class AuvAvoidEnv(DrakeGymEnv):
         return simulator
 
     def _hold_course(self, simulator, context, seed):
-        """The scenario's start (the default context, nothing random), PGOA commanding
-        until the first step sets an action."""
-        simulator.get_system().GetInputPort("action").FixValue(context, [math.nan, math.nan])
+        """The scenario's start (the default context, nothing random); no action yet."""
+        system = simulator.get_system()
+        system.GetInputPort("action").FixValue(context, [0.0, 0.0])
+        system.GetInputPort("use_expert").FixValue(context, [0.0])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """A new episode of the kind's map for `seed` (the bench's seed; default: one more
@@ -305,6 +310,19 @@ class AuvAvoidEnv(DrakeGymEnv):
         return np.array(self.built.diagram.GetOutputPort("expert_command").Eval(context))
 
     def step(self, action):
+        """Hold `action` for time_step: clipped to the action space; NaN or infinite is a
+        ValueError (it never reaches the plant)."""
+        action = np.asarray(action, float).reshape(-1)
+        if action.shape != (2,) or not np.isfinite(action).all():
+            raise ValueError(f"action must be 2 finite numbers [heading rate, speed], got {action.tolist()}")
+        return self._advance(np.clip(action, self.action_space.low, self.action_space.high), expert=False)
+
+    def expert_step(self):
+        """One time_step flown by PGOA itself (its planner and LOS guidance command the plant
+        as it updates, as in ``pgoa run``); the same return as :meth:`step`."""
+        return self._advance(np.zeros(2), expert=True)
+
+    def _advance(self, action: np.ndarray, expert: bool):
         """DrakeGymEnv's step, to an exact multiple of time_step (a sum of time_steps drifts
         off the plant's update times, and a step ending just after one would act on the
         state after it), and truncated at the scenario's duration (outcome timeout)."""
@@ -312,7 +330,8 @@ class AuvAvoidEnv(DrakeGymEnv):
 
         assert self.simulator, "You must call reset() first"
         context = self.simulator.get_context()
-        self.action_port.FixValue(context, np.asarray(action, float))
+        self.action_port.FixValue(context, action)
+        self.simulator.get_system().GetInputPort("use_expert").FixValue(context, [1.0 if expert else 0.0])
         steps = int(round(context.get_time() / self._time_step)) + 1
         status = self.simulator.AdvanceTo(steps * self._time_step)
         observation = self.observation_port.Eval(context)
@@ -325,17 +344,12 @@ class AuvAvoidEnv(DrakeGymEnv):
         return observation, reward, terminated, truncated, info
 
 
-EXPERT_ACTION = np.array([math.nan, math.nan])
-"""The action that hands a step to PGOA: the plant flies its command as it updates."""
+class PgoaExpert(gymnasium.Wrapper):
+    """An :class:`AuvAvoidEnv` flown by PGOA: ``step()`` takes no action (one given is
+    ignored) and lets the scenario's planner and LOS guidance command the plant as they do in
+    ``pgoa run``, bit for bit (PGOA sees the whole sonar and its memory, not the
+    observation). The command it gave at the start of each step is ``info["expert_action"]``."""
 
-
-class PgoaExpert:
-    """PGOA as a policy in an :class:`AuvAvoidEnv`: ``expert(observation)`` is
-    :data:`EXPERT_ACTION`, so the plant flies the scenario's planner and LOS guidance's own
-    command, as ``pgoa run`` does, bit for bit (PGOA sees the whole sonar and its memory, not
-    the observation). The command it gave at the start of each step is
-    ``info["expert_action"]``, the label for imitation."""
-
-    def __call__(self, observation=None) -> np.ndarray:
-        return EXPERT_ACTION.copy()
+    def step(self, action=None):
+        return self.env.unwrapped.expert_step()
 

@@ -29,11 +29,17 @@ import shapely
 
 from pgoa_drake.experiments.signals import Guidance, log_view
 from pgoa_drake.sensing import sonar
+from pgoa_drake.visualisation.plotting import episode_extent
 
 FRAME_S = 1.0
-"""Default interval [s] of the replay's changing objects (returns, predicted path, path so far)."""
+"""Default interval [s] of the replay's changing objects (returns, predicted path)."""
+PATH_CHUNK_S = 5.0
+"""The path so far grows in pieces of this many seconds, each shown once flown."""
 MEMORY_CHUNK_S = 10.0
 """Remembered points are added in chunks of this many seconds of returns."""
+KEYFRAME_S = 0.5
+"""The vehicle's and the guidance point's pose is recorded every this many seconds of the
+episode (the viewer interpolates between)."""
 OBSTACLE_HEIGHT = 5.0
 """Height [m] the obstacles are extruded to."""
 FPS = 10.0
@@ -117,7 +123,8 @@ def animate(episode, meshcat, *, frame_s: float = FRAME_S, speed: float = 1.0) -
     t, state = log["t"], log["state"]
     meshcat.Delete()
     meshcat.DeleteRecording()
-    xmin, ymin, xmax, ymax = sc.world.bounds
+    # The square the --plot figure shows: the path, start and targets with a margin.
+    xmin, ymin, xmax, ymax = episode_extent([episode])
     centre = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
     half = 0.5 * max(xmax - xmin, ymax - ymin)
     # Drake's 2-D mode draws the x-z plane seen along +y; the scene goes under ROOT, turned so
@@ -153,13 +160,13 @@ def animate(episode, meshcat, *, frame_s: float = FRAME_S, speed: float = 1.0) -
     pred_t = log.get("predicted_path_t", np.zeros(0))
     pred = log.get("predicted_path", np.zeros((0, 0)))
     meshcat.StartRecording(frames_per_second=FPS, set_visualizations_while_recording=False)
-    stride = max(1, int(round(1.0 / (FPS * auv.dt))))
-    for k in [*range(0, len(t), stride), len(t) - 1]:   # the vehicle and the guidance point, every frame
+    stride = max(1, int(round(KEYFRAME_S / auv.dt)))
+    for k in [*range(0, len(t), stride), len(t) - 1]:   # the vehicle and the guidance point
         x, y, psi = state[k, :3]
         meshcat.SetTransform(f"{ROOT}/auv", RigidTransform(RollPitchYaw(0.0, 0.0, psi), [x, y, 2.0]), t[k] / speed)
         meshcat.SetTransform(f"{ROOT}/guidance", RigidTransform([guidance.px[k], guidance.py[k], 3.0]),
                              t[k] / speed)
-    memory_from = 0
+    memory_from = path_from = 0
     for f, (start, row) in enumerate(zip(frames, rows)):
         end = frames[f + 1] if f + 1 < len(frames) else None
         upto = rows[f + 1] if f + 1 < len(rows) else len(t)
@@ -168,10 +175,12 @@ def animate(episode, meshcat, *, frame_s: float = FRAME_S, speed: float = 1.0) -
         if len(pts):
             meshcat.SetObject(f"{ROOT}/returns/{f}", _point_cloud(pts, 4.0), 3.0, _rgba(1.0, 0.9, 0.0))
             _show_during(meshcat, f"{ROOT}/returns/{f}", start, end, speed)
-        path = state[row:upto + 1, :2]
-        if len(path) >= 2:
-            meshcat.SetLine(f"{ROOT}/path/{f}", _xyz(path, 1.5), 2.0, _rgba(0.1, 0.3, 0.9))
-            _show_during(meshcat, f"{ROOT}/path/{f}", end if end is not None else start, None, speed)
+        if end is None or end - frames[path_from] >= PATH_CHUNK_S - 1e-9:
+            path = state[rows[path_from]:upto + 1, :2]
+            if len(path) >= 2:
+                meshcat.SetLine(f"{ROOT}/path/{path_from}", _xyz(path, 1.5), 2.0, _rgba(0.1, 0.3, 0.9))
+                _show_during(meshcat, f"{ROOT}/path/{path_from}", end if end is not None else start, None, speed)
+            path_from = f + 1
         j = np.searchsorted(pred_t, start, side="right") - 1
         if len(pred_t) and j >= 0:
             p = pred[j].reshape(-1, 2)
