@@ -83,7 +83,8 @@ def test_rgb_array_renders_the_map_from_above():
 
 @pytest.mark.parametrize("kwargs,message", [({"render_mode": "human"}, "render_mode"),
                                             ({"time_step": 0.0}, "time_step must be > 0"),
-                                            ({"scenario": 3}, "scenario must be a Scenario")])
+                                            ({"scenario": 3}, "scenario must be a Scenario"),
+                                            ({"kind": "nope"}, "unknown kind 'nope' .known: simple, dense")])
 def test_bad_arguments_are_refused(kwargs, message):
     with pytest.raises((ValueError, TypeError), match=message):
         AuvAvoidEnv(**kwargs)

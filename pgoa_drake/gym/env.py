@@ -48,8 +48,11 @@ from pydrake.systems.sensors import ImageRgba8U
 from pgoa_drake.experiments.signals import AuvState
 
 ARRIVAL_REWARD = 10.0
+"""Default reward for reaching the last target (about ten steps of full progress)."""
 CRASH_PENALTY = 10.0
+"""Default penalty for a collision (half of it for leaving the world or getting stuck)."""
 CLEARANCE_WEIGHT = 1.0
+"""Default weight of the per-step penalty (D_s - clearance) / D_s inside the safety distance."""
 
 
 class AgentObservation(LeafSystem):
@@ -201,8 +204,11 @@ class AuvAvoidEnv(DrakeGymEnv):
                  render_mode: str | None = None, image_size: int = 256,
                  arrival_reward: float = ARRIVAL_REWARD, crash_penalty: float = CRASH_PENALTY,
                  clearance_weight: float = CLEARANCE_WEIGHT):
+        from pgoa_drake.experiments import bench
         from pgoa_drake.experiments.scenario import Scenario, load_scenario
 
+        if scenario is None and kind not in bench.all_kinds():
+            raise ValueError(f"unknown kind '{kind}' (known: {', '.join(bench.all_kinds())})")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if isinstance(scenario, str):
