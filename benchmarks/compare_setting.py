@@ -2,6 +2,8 @@
 
     python benchmarks/compare_setting.py --kinds narrow_gaps,dense --seeds 1-20 \
         --set passage_band=false --workers 2 --out compare.csv
+    python benchmarks/compare_setting.py --kinds simple,dense,vortex --seeds 1-20 --current 0.5 \
+        --set predict_current=true --out current.csv      # in the bench's random currents
 
 For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is and once with
 each ``--set FIELD=VALUE`` (a PgoaPlannerConfig field; the value is read as YAML), and
@@ -22,14 +24,15 @@ import sys
 import yaml
 
 from pgoa_drake.experiments import bench
-from pgoa_drake.experiments.bench.episode import job_scenario, run_job
+from pgoa_drake.experiments.bench.episode import conditioned_job_scenario, job_scenario, run_job
 from pgoa_drake.experiments.bench.stats import episode_figures
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 
 
-def _with_settings(overrides: dict, job: tuple):
-    """The bench's scenario of `job` with the planner fields `overrides` set."""
-    scenario = job_scenario(job)
+def _with_settings(overrides: dict, conditions, job: tuple):
+    """The bench's scenario of `job` (under the bench `conditions`: --current, --vehicle)
+    with the planner fields `overrides` set."""
+    scenario = conditioned_job_scenario(conditions, job) if conditions else job_scenario(job)
     return dc.replace(scenario, planner=dc.replace(scenario.planner, **overrides)) if overrides else scenario
 
 
@@ -50,7 +53,15 @@ def main(argv=None) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--current", type=float, metavar="PEAK", help="as pgoa bench --current")
+    ap.add_argument("--vehicle", metavar="MODEL", help="as pgoa bench --vehicle")
     args = ap.parse_args(argv)
+    try:
+        bench.check_conditions(args.current, args.vehicle)
+    except bench.BenchError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    conditions = bench.Conditions({}, args.current, args.vehicle)
     kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     seeds = bench.parse_seeds(args.seeds)
     variants = [("default", {})]
@@ -72,7 +83,7 @@ def main(argv=None) -> int:
                                     "path_length_ratio", "time_s"], extrasaction="ignore")
         writer.writeheader()
         for name, overrides in variants:
-            runner = functools.partial(run_job, scenario_of=functools.partial(_with_settings, overrides))
+            runner = functools.partial(run_job, scenario_of=functools.partial(_with_settings, overrides, conditions))
             for row in bench.run_jobs(jobs, workers=args.workers, progress=sys.stderr, runner=runner):
                 rows.append(dict(row, variant=name))
                 writer.writerow(rows[-1])
