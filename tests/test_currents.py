@@ -117,3 +117,20 @@ def test_the_current_round_trips_through_yaml():
     assert parse_scenario(dump_scenario(scenario)) == scenario
     assert [type(c) for c in scenario.current] == [ShearCurrent, TidalCurrent]
     assert dc.asdict(scenario.current[1])["period_s"] == pytest.approx(44_712.0)
+
+
+def test_pgoa_keeps_the_safety_distance_in_the_vortex_centre_in_a_current():
+    """The family the held-out current run found (vortex 1017, 1049: 19-20 m): a loop in the
+    spiral's centre with the water pushing the AUV at the inner arm. On tuning seed 3 at
+    0.5 m/s the still-water prediction passes the arm at 17.1 m; carrying the predicted points
+    by the estimated current (the default) keeps D_s - 1 m."""
+    from pgoa_drake.experiments import bench
+
+    job = bench.make_jobs(["vortex"], ["pgoa"], [3], bench.scenarios_dir(None))[0]
+    scenario = bench.conditioned_job_scenario(bench.Conditions({}, 0.5), job)
+    assert scenario.planner.predict_current
+    episode = run_episode(scenario)
+    assert episode.outcome == "reached"
+    assert episode.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
+    still_prediction = run_episode(dc.replace(scenario, planner=dc.replace(scenario.planner, predict_current=False)))
+    assert still_prediction.metrics["min_clearance_m"] < scenario.auv.safety_distance - 1.0

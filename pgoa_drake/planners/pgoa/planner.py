@@ -164,12 +164,13 @@ class PgoaPlannerConfig:
     turn_steps: list[int] = dc.field(default_factory=lambda: [1, 2, 3, 5])
     """A hard turn for this many steps, then straight: manoeuvres tried as the program's
     starts and by the emergency fallback (each way) [steps of step_s]."""
-    predict_current: bool = False
+    predict_current: bool = True
     """Predicted points are carried by the water velocity estimated from the navigation's
-    velocity over ground (beyond the paper; false, the default: the paper's still-water
-    prediction). Off by default because the plan is flown by LOS, which steers out much of
-    the drift the open-loop prediction assumes: on tuning seeds it has not yet helped
-    (docs/results.md, Currents)."""
+    velocity over ground (beyond the paper; false: the paper's still-water prediction). Only
+    a scenario with a current has that estimate, so in still water either value gives the
+    same episode. On tuning seeds 1-20 of simple, dense and vortex at 0.5 m/s it removed the
+    one pass inside D_s - 1 m (vortex 3: 17.1 -> 35.3 m worst clearance) at a cost of 0.6-1.1 %
+    of median path ratio (docs/results.md, Currents)."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
