@@ -46,6 +46,7 @@ from pydrake.systems.primitives import Multiplexer
 from pydrake.systems.sensors import ImageRgba8U
 
 from pgoa_drake.experiments.signals import AuvState
+from pgoa_drake.vehicle.kinematics import sanitize_commands, wrap_angle
 
 ARRIVAL_REWARD = 10.0
 """Default reward for reaching the last target (about ten steps of full progress)."""
@@ -79,9 +80,8 @@ class AgentObservation(LeafSystem):
         rate = self.get_input_port(3).Eval(context)[0]
         seen = np.where(ranges > 0.0, np.minimum(ranges / self._sonar.range, 1.0), 1.0)
         dx, dy = target[0] - s.x, target[1] - s.y
-        bearing = (math.atan2(dy, dx) - s.psi + math.pi) % (2.0 * math.pi) - math.pi
-        bound = self._auv.max_heading_rate(s.u)
-        applied = min(max(rate, -bound), bound) if math.isfinite(rate) else 0.0
+        bearing = float(wrap_angle(math.atan2(dy, dx) - s.psi))
+        applied = sanitize_commands(rate, s.u, s.u, self._auv)[0]       # the rate the plant flies
         output.SetFromVector(np.concatenate([seen, [bearing / math.pi, min(math.hypot(dx, dy) / self._diagonal, 1.0),
                                                     min(s.u / self._auv.max_speed, 1.0),
                                                     applied / self._rate_bound]]))

@@ -186,10 +186,9 @@ def step(state: np.ndarray, heading_rate: float, speed: float, dyn: RemusDynamic
     target = min(max(wanted, -limit), limit)
     max_step = math.radians(md.fin_rate_deg_s) * dt
     delta = delta + min(max(target - delta, -max_step), max_step)
-    error = (r - r_cmd) * auv.length / max(abs(u), MIN_SPEED)
-    pushing = -dyn.fin_sign * error      # the way the error moves the fin
+    pushing = -dyn.fin_sign * (r - r_cmd)      # the way the rate error moves the fin
     if wanted == target or pushing * wanted < 0.0:
-        integral += error * dt * max(abs(u), MIN_SPEED) / auv.length
+        integral += (r - r_cmd) * dt      # e: the error r l/u integrated over time u/l
     thrust = dyn.thrust(u_cmd, u)
     w = (float(water[0]), float(water[1]))
     s0 = (x, y, psi, u, v, r)
