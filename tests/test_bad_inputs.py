@@ -20,6 +20,7 @@ from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, Perception
 from pgoa_drake.planners import PLANNERS
 from pgoa_drake.config import NomotoModel, RemusModel
 from pgoa_drake.world.currents import EddyCurrent, ShearCurrent, TidalCurrent, UniformCurrent
+from pgoa_drake.world.moving import ConstantTurn, ConstantVelocity, MovingObstacle, WaypointPath
 from pgoa_drake.experiments.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
                                  Waypoint, WorldConfig)
 
@@ -64,6 +65,13 @@ SECTIONS = {
     "current[0]:eddy": (EddyCurrent, lambda kv: "current:\n  - !EddyCurrent {"
                         + (kv if kv.startswith("core_radius:") else "core_radius: 50.0, " + kv) + "}\n"),
     "current[0]:tidal": (TidalCurrent, lambda kv: f"current:\n  - !TidalCurrent {{{kv}}}\n"),
+    "moving_obstacles[0]": (MovingObstacle, lambda kv: f"moving_obstacles:\n  - {{{kv}}}\n"),
+    "moving_obstacles[0].motion:velocity": (
+        ConstantVelocity, lambda kv: f"moving_obstacles:\n  - {{motion: !ConstantVelocity {{{kv}}}}}\n"),
+    "moving_obstacles[0].motion:turn": (
+        ConstantTurn, lambda kv: f"moving_obstacles:\n  - {{motion: !ConstantTurn {{{kv}}}}}\n"),
+    "moving_obstacles[0].motion:path": (
+        WaypointPath, lambda kv: f"moving_obstacles:\n  - {{motion: !WaypointPath {{{kv}}}}}\n"),
 }
 for _name, _info in PLANNERS.items():
     if not _info.settings:
@@ -142,6 +150,25 @@ HAND_CASES = {
                                    "current[0].amplitude", "must be >= 0"),
     "current_nan_velocity": (MINIMAL + "current:\n  - !UniformCurrent {velocity: [.nan, 0.0]}\n", [],
                              "current[0].velocity[0]", "finite"),
+    # moving obstacles (issue 14)
+    "moving_inside_static": (MINIMAL + "obstacles:\n  - {vertices: [[900, 900], [1100, 900], [1100, 1100], [900, 1100]]}\n"
+                             "moving_obstacles:\n  - {motion: !ConstantVelocity {position: [1000, 1000]}}\n", [],
+                             "moving_obstacles[0]", "starts inside obstacles[0]"),
+    "moving_inside_moving": (MINIMAL + "moving_obstacles:\n  - {motion: !ConstantVelocity {position: [1000, 1000]}}\n"
+                             "  - {motion: !ConstantTurn {position: [1010, 1000]}}\n", [],
+                             "moving_obstacles[1]", "starts inside moving_obstacles[0]"),
+    "moving_near_start": (MINIMAL + "moving_obstacles:\n  - {motion: !WaypointPath {points: [[200, 180], [900, 180]]}}\n",
+                          [], "moving_obstacles[0]", "within auv.safety_distance"),
+    "moving_nan_speed": (MINIMAL + "moving_obstacles:\n  - {motion: !ConstantVelocity {speed: .nan}}\n", [],
+                         "moving_obstacles[0].motion.speed", "finite"),
+    "moving_negative_speed": (MINIMAL + "moving_obstacles:\n  - {motion: !ConstantTurn {speed: -2.0}}\n", [],
+                              "moving_obstacles[0].motion.speed", "must be >= 0"),
+    "moving_one_waypoint": (MINIMAL + "moving_obstacles:\n  - {motion: !WaypointPath {points: [[500, 500]]}}\n", [],
+                            "moving_obstacles[0].motion.points", "needs 2 to"),
+    "moving_flat_shape": (MINIMAL + "moving_obstacles:\n  - {shape: [[0, 0], [10, 0], [20, 0]]}\n", [],
+                          "moving_obstacles[0].shape", "degenerate"),
+    "moving_unknown_motion": (MINIMAL + "moving_obstacles:\n  - {motion: !Drifting {speed: 1.0}}\n", [],
+                              "moving_obstacles[0].motion", "unknown type tag"),
     # cross-field rules
     "start_speed_over_max": (MINIMAL.replace("[180.0, 180.0]}", "[180.0, 180.0], speed: 10.0}")
                              + "auv: {max_speed: 5.0}\n", [], "start.speed", "max_speed"),

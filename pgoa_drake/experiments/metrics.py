@@ -10,6 +10,8 @@ undefined, e.g. a start within D_s of an obstacle; the length and ratio are then
 
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
 
 from pgoa_drake.vehicle.kinematics import wrap_angle
@@ -138,6 +140,45 @@ def episode_metrics(t: np.ndarray, state: np.ndarray, clearance: np.ndarray,
         "replans": int(len(plan_ms)),
         "wall_s": float(wall_s),
     }
+
+
+# -- moving obstacles: the closest point of approach of each encounter ---------------------------
+@dc.dataclass(frozen=True)
+class Encounter:
+    """One moving obstacle's pass of the AUV."""
+
+    obstacle: int
+    """Index into the scenario's moving_obstacles."""
+    cpa_m: float
+    """Closest point of approach: the least distance from the AUV's centre to the obstacle's
+    true polygon over the episode [m] (the clearance's measure)."""
+    t_cpa_s: float
+    """When it happened [s]."""
+
+
+def encounters(t: np.ndarray, distances: np.ndarray) -> list[Encounter]:
+    """One :class:`Encounter` per column of `distances` (N, M): the AUV's distance to each
+    moving obstacle at the times `t` (N,)."""
+    out = []
+    for j in range(distances.shape[1]):
+        k = int(np.argmin(distances[:, j]))
+        out.append(Encounter(j, float(distances[k, j]), float(t[k])))
+    return out
+
+
+def moving_summary(found: list[Encounter], safety_distance: float) -> dict:
+    """``moving_cpa_m``, the least CPA over the encounters, and ``cpa_below_ds``, how many
+    had a CPA below `safety_distance`."""
+    cpa = [e.cpa_m for e in found]
+    return {"moving_cpa_m": min(cpa) if cpa else float("inf"),
+            "cpa_below_ds": sum(c < safety_distance for c in cpa)}
+
+
+def collision_with(final_clearance: float, found: list[Encounter]) -> str:
+    """'moving' if the episode's last sample, a collision, touched a moving obstacle, else
+    'static'. The episode ends at its first contact, so the obstacle hit is one whose CPA
+    is no more than the clearance at the end."""
+    return "moving" if any(e.cpa_m <= final_clearance for e in found) else "static"
 
 
 # -- was a collision avoidable when the obstacle was first seen? ----------------------------------

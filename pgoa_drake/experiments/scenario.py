@@ -19,6 +19,7 @@ from pgoa_drake import limits as lim
 from pgoa_drake import yaml_check
 from pgoa_drake.world import generation as world_gen
 from pgoa_drake.world.currents import CurrentField
+from pgoa_drake.world.moving import MovingBody, MovingObstacle
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, RemusModel, SonarConfig
 from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
@@ -173,6 +174,9 @@ class Scenario:
     mission: list[Waypoint] = dc.field(default_factory=list)
     obstacles: list[Obstacle] = dc.field(default_factory=list)
     random_obstacles: Optional[RandomObstacles] = None
+    moving_obstacles: list[MovingObstacle] = dc.field(default_factory=list)
+    """Obstacles that move on a known schedule (vessels; :mod:`pgoa_drake.world.moving`);
+    empty, a static world (the paper)."""
     current: list[CurrentField] = dc.field(default_factory=list)
     """The water's motion: the sum of these fields (:mod:`pgoa_drake.world.currents`); empty,
     still water (the paper)."""
@@ -187,6 +191,7 @@ class Scenario:
         "name": lim.Text(), "description": lim.Text(), "seed": lim.SEED,
         "duration": lim.positive(lim.MAX_DURATION, "s"),
         "mission": lim.Each(1, lim.MAX_WAYPOINTS, "waypoints"), "obstacles": lim.Each(0, lim.MAX_OBSTACLES, "obstacles"),
+        "moving_obstacles": lim.Each(0, lim.MAX_OBSTACLES, "moving obstacles"),
         "current": lim.Each(0, lim.MAX_CURRENT_FIELDS, "current fields"),
         "random_obstacles": lim.Maybe(lim.Nested())}
     """Field bounds (:mod:`pgoa_drake.limits`); every nested config has its own table."""
@@ -387,6 +392,8 @@ def validate_scenario(s: Scenario) -> None:
         if isinstance(ob, VortexObstacle) and ob.thickness >= ob.pitch:
             raise ScenarioError(f"{field}.thickness", "must be less than pitch (the windings would touch)")
         _check_polygon(field, obstacle_polygon(ob))
+    for i, m in enumerate(s.moving_obstacles):
+        _check_polygon(f"moving_obstacles[{i}].shape", shapely.Polygon(m.shape))
     r = s.random_obstacles
     if r is not None:
         sr = r.size_range
@@ -404,10 +411,10 @@ def _check_sizes(s: Scenario) -> None:
         raise ScenarioError("world.bounds", f"must be [xmin, ymin, xmax, ymax] with min < max, got {b}")
     if max(b[2] - b[0], b[3] - b[1]) > lim.MAX_EXTENT:
         raise ScenarioError("world.bounds", f"must be at most {lim.MAX_EXTENT:g} m wide and high, got {b}")
-    n = len(s.obstacles) + (s.random_obstacles.count if s.random_obstacles is not None else 0)
+    n = len(s.obstacles) + len(s.moving_obstacles) + (s.random_obstacles.count if s.random_obstacles is not None else 0)
     if n > lim.MAX_OBSTACLES:
         raise ScenarioError("obstacles", f"{n} obstacles (explicit and random) are more than {lim.MAX_OBSTACLES}")
-    vertices = sum(_vertex_count(ob) for ob in s.obstacles)
+    vertices = sum(_vertex_count(ob) for ob in s.obstacles) + sum(len(m.shape) for m in s.moving_obstacles)
     if vertices > lim.MAX_TOTAL_VERTICES:
         raise ScenarioError("obstacles", f"{vertices} vertices in all are more than {lim.MAX_TOTAL_VERTICES:,}")
     values = s.duration / s.auv.dt * (s.sonar.n_beams + 16)
@@ -429,3 +436,26 @@ def _check_clear_of_obstacles(s: Scenario) -> None:
         for j, poly in enumerate(polys):
             if shapely.Point(p).distance(poly) <= radius:
                 raise ScenarioError(field, f"{p} is inside obstacle {j}")
+    _check_moving_start(s, polys)
+
+
+def _check_moving_start(s: Scenario, polys: list[shapely.Polygon]) -> None:
+    """Every moving obstacle starts clear of the static obstacles, of the other moving ones
+    and of D_s about the AUV's start (else the episode opens with a collision or an
+    unavoidable pass)."""
+    start = shapely.Point(s.start.position)
+    placed = []
+    for i, m in enumerate(s.moving_obstacles):
+        field = f"moving_obstacles[{i}]"
+        body = MovingBody.of(m).polygon_at(0.0)
+        gap = body.distance(start)
+        if gap < s.auv.safety_distance:
+            raise ScenarioError(field, f"starts {gap:.1f} m from start.position, within auv.safety_distance "
+                                f"({s.auv.safety_distance:g} m)")
+        for j, other in enumerate(polys):
+            if body.intersects(other):
+                raise ScenarioError(field, f"starts inside obstacles[{j}]")
+        for j, other in enumerate(placed):
+            if body.intersects(other):
+                raise ScenarioError(field, f"starts inside moving_obstacles[{j}]")
+        placed.append(body)

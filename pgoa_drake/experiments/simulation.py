@@ -39,6 +39,7 @@ from pgoa_drake.systems.ocean_current import OceanCurrent
 from pgoa_drake.systems.return_confirmation import ReturnConfirmation
 from pgoa_drake.world import currents
 from pgoa_drake.systems.planner_system import PlannerSystem
+from pgoa_drake.world.moving import MovingBody
 from pgoa_drake.world.obstacles import World
 
 LOGGED_PORTS = {
@@ -60,7 +61,8 @@ SLOW_LOGGED_PORTS = {"perception_summary": ("classifier", "perception_summary"),
 
 def world_from_scenario(scenario: Scenario) -> World:
     """The true geometry of a resolved scenario."""
-    return World([obstacle_polygon(o) for o in scenario.obstacles], scenario.world.bounds)
+    return World([obstacle_polygon(o) for o in scenario.obstacles], scenario.world.bounds,
+                 tuple(MovingBody.of(m) for m in scenario.moving_obstacles))
 
 
 def initial_state(scenario: Scenario) -> np.ndarray:
@@ -178,11 +180,11 @@ def build_diagram(scenario: Scenario, world: World | None = None,
 class EpisodeMonitor:
     """Simulator monitor: ends the episode on collision, mission done, stuck or leaving the world.
 
-    Collision: the AUV disc (radius l_o / 2) touches the true geometry. Checked after every
-    step, so the recorded outcome is the first that happened; the distance to the nearest
-    obstacle is only recomputed once the AUV could have covered the last one (at most
-    max_speed plus the current's speed), which gives the same outcome at a fraction of the
-    cost in open water.
+    Collision: the AUV disc (radius l_o / 2) touches the true geometry, moving obstacles
+    where they are at that time. Checked after every step, so the recorded outcome is the
+    first that happened; the distance to the nearest obstacle is only recomputed once the
+    gap could have closed (at most max_speed plus the current's speed plus the fastest
+    moving obstacle's), which gives the same outcome at a fraction of the cost in open water.
     """
 
     def __init__(self, built: EpisodeDiagram, root_context):
@@ -193,14 +195,15 @@ class EpisodeMonitor:
         self._planner_ctx = s["planner"].GetMyContextFromRoot(root_context)
         auv = built.scenario.auv
         self._radius = 0.5 * auv.length
-        self._top_speed = auv.max_speed + currents.peak_speed(built.scenario.current, built.scenario.world.bounds)
+        self._top_speed = (auv.max_speed + currents.peak_speed(built.scenario.current, built.scenario.world.bounds)
+                           + built.world.moving_top_speed)
         self._next_clearance_t = -math.inf
         self.outcome: str | None = None
 
     def _collided(self, t: float, x: float, y: float) -> bool:
         if t < self._next_clearance_t:
             return False
-        gap = self.built.world.clearance_at(x, y) - self._radius
+        gap = self.built.world.clearance_at(x, y, t) - self._radius
         if gap <= 0.0:
             return True
         # No contact before the AUV has covered the gap at its top speed (a step's margin).
@@ -236,6 +239,10 @@ class Episode:
     are sampled at log['<name>_t']."""
     oracle: oracle.OraclePath | None = None
     """The known-map shortest D_s-clear path (None when undefined: see metrics['oracle_error'])."""
+    encounters: list = dc.field(default_factory=list)
+    """One :class:`~pgoa_drake.experiments.metrics.Encounter` per moving obstacle (its closest
+    point of approach); empty in a static world. log['moving_obstacles'] (N, 3 M) holds
+    their poses x, y, heading at log['t']."""
 
 
 def run_episode(scenario: Scenario, *, duration: float | None = None, planner_system=None,
@@ -255,16 +262,25 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     wall_s = time.perf_counter() - wall_start
     diag = log_view(PlannerDiagnostics, log, "planner_diagnostics")
     plan_ms = metrics.replan_times_ms(diag.replans, diag.plan_ms)
-    clearance = built.world.clearance(log["state"][:, :2])
+    clearance = built.world.clearance(log["state"][:, :2], log["t"])
     result = metrics.episode_metrics(log["t"], log["state"], clearance, plan_ms, outcome=outcome,
                                      safety_distance=resolved.auv.safety_distance, wall_s=wall_s)
+    encounters = []
+    if built.world.moving:
+        log["moving_obstacles"] = np.hstack([b.poses(log["t"]) for b in built.world.moving])
+        encounters = metrics.encounters(log["t"], built.world.moving_clearance(log["state"][:, :2], log["t"]))
+        result.update(metrics.moving_summary(encounters, resolved.auv.safety_distance))
     # The known-map oracle (docs/design.md sec 4): oracle_length_m, path_length_ratio, and
     # oracle_error (None, or why the oracle is undefined, e.g. a start within D_s).
     oracle_result, oracle_path = oracle.episode_oracle_metrics(
         resolved, built.world.polygons, result["path_length_m"])
     result.update(oracle_result)
     result.update(collision_first_seen_m=float("nan"), collision_unavoidable=None)
-    if outcome == "collision":
+    if outcome == "collision" and built.world.moving:
+        # Which obstacle was hit: a moving one is not where its first sighting saw it, so
+        # the avoidability below (a static question) is left undefined for it.
+        result["collision_with"] = metrics.collision_with(clearance[-1], encounters)
+    if outcome == "collision" and result.get("collision_with", "static") == "static":
         result.update(metrics.collision_when_seen(
             log["ranges"], log["ping_state"], beam_offsets(resolved.sonar), built.world.polygons,
             log["state"][-1, :2], turn_radius=resolved.auv.min_turn_radius, reach=resolved.sonar.range,
@@ -272,7 +288,7 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     result.update(scenario=scenario_name or resolved.name,
                   planner=_planner_label(planner_system, resolved),
                   seed=resolved.seed)
-    return Episode(resolved, built.world, outcome, result, log, oracle_path)
+    return Episode(resolved, built.world, outcome, result, log, oracle_path, encounters)
 
 
 def _planner_label(planner_system, scenario: Scenario) -> str:

@@ -289,7 +289,7 @@ class AuvAvoidEnv(DrakeGymEnv):
         self._last = (target, distance)
         state = self.built.systems["auv"].GetOutputPort("state").Eval(
             self.built.systems["auv"].GetMyContextFromRoot(context))
-        clearance = self.built.world.clearance_at(state[0], state[1])
+        clearance = self.built.world.clearance_at(state[0], state[1], context.get_time())
         d_s = sc.auv.safety_distance
         if clearance < d_s:
             reward -= weight * (d_s - clearance) / d_s
@@ -308,7 +308,7 @@ class AuvAvoidEnv(DrakeGymEnv):
             self.built.systems["auv"].GetMyContextFromRoot(context))
         return {"outcome": self.monitor.outcome, "t": context.get_time(), "seed": self._seed,
                 "expert_action": self.expert_action(),
-                "clearance": float(self.built.world.clearance_at(state[0], state[1]))}
+                "clearance": float(self.built.world.clearance_at(state[0], state[1], context.get_time()))}
 
     def expert_action(self) -> np.ndarray:
         """What PGOA (the scenario's planner and the LOS guidance) commands in the current state."""

@@ -238,26 +238,27 @@ def measure(true: np.ndarray, config: SonarConfig, noise: np.ndarray | None = No
     return ranges, FaultCounts(0, dropped, clutter, biased_out)
 
 
-def true_ranges(world, pose: np.ndarray, config: SonarConfig, offsets: np.ndarray) -> np.ndarray:
-    """First-hit distance of each beam (Eq 4) [m], inf where none; cast past `config.range`
-    by a negative range bias, which can bring a farther obstacle into range."""
-    return world.cast_rays(pose[:2], pose[2] + offsets, config.range + max(0.0, -config.range_bias))
+def true_ranges(world, pose: np.ndarray, config: SonarConfig, offsets: np.ndarray, t: float = 0.0) -> np.ndarray:
+    """First-hit distance of each beam (Eq 4) [m], inf where none, with the moving obstacles
+    where they are at the ping time `t` [s]; cast past `config.range` by a negative range
+    bias, which can bring a farther obstacle into range."""
+    return world.cast_rays(pose[:2], pose[2] + offsets, config.range + max(0.0, -config.range_bias), t)
 
 
 def scan_ping(world, pose: np.ndarray, config: SonarConfig, offsets: np.ndarray,
-              noise: np.ndarray | None = None, draws: PingDraws | None = None
+              noise: np.ndarray | None = None, draws: PingDraws | None = None, t: float = 0.0
               ) -> tuple[np.ndarray, FaultCounts]:
-    """One ping with its faults: (:func:`scan`'s ranges, the :class:`FaultCounts`)."""
-    return measure(true_ranges(world, pose, config, offsets), config, noise, draws)
+    """One ping at time `t` with its faults: (:func:`scan`'s ranges, the :class:`FaultCounts`)."""
+    return measure(true_ranges(world, pose, config, offsets, t), config, noise, draws)
 
 
 def scan(world, pose: np.ndarray, config: SonarConfig, offsets: np.ndarray,
-         noise: np.ndarray | None = None, draws: PingDraws | None = None) -> np.ndarray:
-    """One ping (Eq 4-6): ranges per beam, 0 where nothing is within `config.range`.
+         noise: np.ndarray | None = None, draws: PingDraws | None = None, t: float = 0.0) -> np.ndarray:
+    """One ping (Eq 4-6) at time `t` [s]: ranges per beam, 0 where nothing is within `config.range`.
 
     The true first-hit distance d gets noise d * noise_std_per_m * zeta (Eq 6, with the
     paper's d(x, q) zeta scaled to a realistic relative error), and is clipped to
     (0, range] so a noisy return never leaves the sonar's declared range; `draws` add the
     sensor faults (:func:`measure`).
     """
-    return scan_ping(world, pose, config, offsets, noise, draws)[0]
+    return scan_ping(world, pose, config, offsets, noise, draws, t)[0]

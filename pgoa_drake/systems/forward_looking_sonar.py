@@ -11,7 +11,8 @@ from pgoa_drake.world.obstacles import World
 
 
 class ForwardLookingSonar(LeafSystem):
-    """Pings the true `world` every ``config.ping_period`` (Eq 4-6, and the sensor faults).
+    """Pings the true `world` every ``config.ping_period`` (Eq 4-6, and the sensor faults),
+    with its moving obstacles where they are at the ping.
 
     Input ``state`` (4). Outputs ``ranges`` (n_beams; 0 = no return, beam 0 leftmost),
     ``ping_state`` (4): the AUV state the held ping was taken from, so downstream geometry
@@ -41,9 +42,10 @@ class ForwardLookingSonar(LeafSystem):
 
     def _ping(self, context, discrete_state):
         x = self._state_in.Eval(context)
-        ping = int(round(context.get_time() / self.config.ping_period))
+        t = context.get_time()
+        ping = int(round(t / self.config.ping_period))
         ranges, counts = sonar.scan_ping(self.world, x, self.config, self.offsets, self._noise.row(ping),
-                                         self._draws.ping(ping))
+                                         self._draws.ping(ping), t)
         discrete_state.set_value(self._ranges_index, ranges)
         discrete_state.set_value(self._pose_index, x)
         discrete_state.set_value(self._faults_index, [ping, *counts])

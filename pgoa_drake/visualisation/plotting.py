@@ -6,6 +6,7 @@ import numpy as np
 
 from pgoa_drake.sensing import sonar
 from pgoa_drake.world import currents
+from pgoa_drake.world.moving import to_world
 from pgoa_drake.experiments.signals import Guidance, MissionStatus, PlannerDiagnostics, log_view
 
 MODE_COLOURS = {"CRUISE": "tab:blue", "APPROACH": "tab:olive", "AVOID": "tab:green", "GAP": "gold",
@@ -57,6 +58,38 @@ def perceived_boundaries(log: dict, scenario, every_s: float = 5.0):
                 hulls.append(np.vstack([ob.hull, ob.hull[:1]]))
             boundaries.append(ob.boundary)
     return hulls, boundaries
+
+
+MOVING_MARK_S = 60.0
+"""Moving obstacles (and the AUV) are drawn where they are every this many seconds [s]."""
+
+
+def _draw_moving(ax, episode, every_s: float = MOVING_MARK_S) -> None:
+    """Each moving obstacle's track, its outline every `every_s` seconds marked with the
+    time, the AUV's position at the same times, and each encounter's closest approach."""
+    log, world = episode.log, episode.world
+    t = log["t"]
+    marks = np.searchsorted(t, np.arange(0.0, t[-1] + 1e-9, every_s))
+    marks = marks[marks < len(t)]
+    xy = log["state"][:, :2]
+    ax.scatter(xy[marks, 0], xy[marks, 1], s=12, color="tab:blue", zorder=5)
+    poses = log["moving_obstacles"].reshape(len(t), -1, 3)
+    for j, body in enumerate(world.moving):
+        track = poses[:, j]
+        ax.plot(track[:, 0], track[:, 1], color="tab:brown", linewidth=0.8, linestyle=":", zorder=2,
+                label="moving obstacle (every %g s)" % every_s if j == 0 else None)
+        outline = np.asarray(body.polygon.exterior.coords)[:-1]
+        for k in marks:
+            shape = to_world(outline, track[k])
+            ax.fill(shape[:, 0], shape[:, 1], color="tab:brown", alpha=0.55, zorder=2)
+            ax.annotate(f"{t[k]:.0f}", track[k, :2], fontsize=6, color="tab:brown", zorder=6,
+                        xytext=(3, 3), textcoords="offset points")
+    for e in getattr(episode, "encounters", []):
+        k = int(np.searchsorted(t, e.t_cpa_s))
+        ax.plot(*xy[min(k, len(t) - 1)], marker="x", color="tab:red", markersize=7, zorder=6,
+                label="closest approach" if e.obstacle == 0 else None)
+        ax.annotate(f"CPA {e.cpa_m:.0f} m", xy[min(k, len(t) - 1)], fontsize=7, color="tab:red", zorder=6,
+                    xytext=(5, -10), textcoords="offset points")
 
 
 def episode_extent(episodes, margin: float = 100.0) -> tuple[float, float, float, float]:
@@ -132,6 +165,8 @@ def plot_episode(episode, path=None, ax=None, *, show_sonar: bool = True,
     else:
         ax.plot(xy[:, 0], xy[:, 1], color="tab:blue", linewidth=1.6,
                 label=label or f"path ({episode.metrics['planner']})", zorder=3)
+    if episode.world.moving and "moving_obstacles" in log:
+        _draw_moving(ax, episode)
     ax.plot(*scenario.start.position, marker="o", color="k", markersize=6, linestyle="none",
             label="start", zorder=4)
     done = int(MissionStatus(log["mission_status"][-1]).index)
