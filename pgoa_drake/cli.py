@@ -20,6 +20,8 @@ import time
 SUMMARY_KEYS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                 "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99", "wall_s",
                 "oracle_length_m", "path_length_ratio")
+MOVING_KEYS = ("moving_cpa_m", "cpa_below_ds", "collision_with")
+"""Printed too when the scenario has moving obstacles (and, for a collision, what was hit)."""
 
 
 class _Terminated(KeyboardInterrupt):
@@ -57,7 +59,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
     run.add_argument("--kind", metavar="KIND", help="a bench kind instead of a file: the episode "
                      "'pgoa bench' runs for it at --seed (default 1): simple, dense, vortex, or a generated "
-                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered, narrow_gaps)")
+                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered, narrow_gaps, and the vessel "
+                     "encounters vessel_head_on, vessel_crossing, vessel_overtaking, vessel_overtaken, vessel_traffic)")
     run.add_argument("--planner", help="planner name, overriding the scenario's")
     run.add_argument("--seed", type=int, help="seed for random obstacles and sonar noise")
     run.add_argument("--duration", type=float, help="simulated time limit [s], overriding the scenario's")
@@ -75,7 +78,8 @@ def _parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run many episodes (kinds x planners x seeds) and summarise them")
     b.add_argument("--kinds", default="simple,dense,vortex",
                    help="comma list of simple, dense, vortex and the generated families u_trap, c_trap, "
-                   "spiral, long_wall, gap_barrier, cluttered, narrow_gaps")
+                   "spiral, long_wall, gap_barrier, cluttered, narrow_gaps, vessel_head_on, vessel_crossing, "
+                   "vessel_overtaking, vessel_overtaken, vessel_traffic")
     b.add_argument("--planners", default="pgoa,apf,pso,dwa", help="comma list of planner names")
     b.add_argument("--seeds", default="1-100", help="seeds, e.g. 1-100 or 1,3,5-7")
     b.add_argument("--workers", type=int, help="local worker processes (default: the CPU count)")
@@ -135,7 +139,7 @@ def write_log_csv(episode, path) -> None:
 
 def _print_summary(m: dict) -> None:
     print(f"{m['scenario']} / {m['planner']} / seed {m['seed']}: {m['outcome']}")
-    for key in SUMMARY_KEYS[1:]:
+    for key in SUMMARY_KEYS[1:] + tuple(k for k in MOVING_KEYS if k in m):
         v = m[key]
         print(f"  {key:22s} {v:.4g}" if isinstance(v, float) else f"  {key:22s} {v}")
     if m.get("oracle_error"):

@@ -5,6 +5,7 @@ the command line and the bench."""
 import json
 import math
 
+import numpy as np
 import pytest
 import shapely
 
@@ -13,12 +14,14 @@ from pgoa_drake.experiments import bench
 from pgoa_drake.experiments import oracle
 from pgoa_drake.cli import main
 from pgoa_drake.experiments.scenario import load_scenario, obstacle_polygon, parse_scenario, validate_scenario
-from pgoa_drake.experiments.families import FAMILIES, generate
+from pgoa_drake.experiments.families import CRUISE, ENCOUNTERS, FAMILIES, OVERTAKING_SPEEDS, VESSEL_SPEEDS, generate
+from pgoa_drake.world.moving import MovingBody
 
 SEEDS = {kind: range(1, 9) for kind in FAMILIES} | {"cluttered": range(1, 3)}
+STATIC = [kind for kind in FAMILIES if kind not in ENCOUNTERS]
 
 
-@pytest.mark.parametrize("kind", list(FAMILIES))
+@pytest.mark.parametrize("kind", STATIC)
 def test_every_map_is_valid(kind):
     for seed in SEEDS[kind]:
         s = generate(kind, seed)
@@ -61,7 +64,58 @@ def test_same_seed_same_map_other_seed_other_map():
         if kind == "cluttered":
             continue
         assert generate(kind, 5) == generate(kind, 5)
-        assert generate(kind, 5).obstacles != generate(kind, 6).obstacles
+        if kind in ENCOUNTERS:
+            assert generate(kind, 5).moving_obstacles != generate(kind, 6).moving_obstacles
+        else:
+            assert generate(kind, 5).obstacles != generate(kind, 6).obstacles
+
+
+def _straight_line_miss(s, body: MovingBody) -> tuple[float, float]:
+    """(least distance [m], when [s]) between a vessel and the AUV flying straight at the
+    target at cruise speed, every 0.5 s."""
+    start, target = np.asarray(s.start.position), np.asarray(s.mission[0].position)
+    u = (target - start) / np.linalg.norm(target - start)
+    t = np.arange(0.0, np.linalg.norm(target - start) / CRUISE, 0.5)
+    d = body.distance(start + CRUISE * t[:, None] * u, t)
+    return float(d.min()), float(t[np.argmin(d)])
+
+
+@pytest.mark.parametrize("kind", ENCOUNTERS)
+def test_every_encounter_is_a_collision_course_of_its_kind(kind):
+    for seed in SEEDS[kind]:
+        s = generate(kind, seed)
+        validate_scenario(s)
+        assert not s.obstacles and 1 <= len(s.moving_obstacles) <= 5
+        if kind != "vessel_traffic":
+            assert len(s.moving_obstacles) == 1
+        start, target = np.asarray(s.start.position), np.asarray(s.mission[0].position)
+        route = math.degrees(math.atan2(*(target - start)[::-1]))
+        first_meeting = math.inf
+        for m in s.moving_obstacles:
+            body = MovingBody.of(m)
+            length = np.ptp(np.asarray(m.shape)[:, 0])
+            assert 5.0 - 1e-9 <= length <= 60.0 + 1e-9
+            speeds = OVERTAKING_SPEEDS if kind == "vessel_overtaken" else VESSEL_SPEEDS
+            assert speeds[0] <= m.motion.speed <= speeds[1]
+            miss, when = _straight_line_miss(s, body)
+            assert miss <= 0.5 * s.auv.length, (kind, seed, miss)       # a blind AUV would hit it
+            first_meeting = min(first_meeting, when * CRUISE)
+            relative = (m.motion.heading_deg - route + 180.0) % 360.0 - 180.0
+            expected = {"vessel_head_on": (175.0, 180.0), "vessel_crossing": (60.0, 120.0),
+                        "vessel_overtaking": (0.0, 5.0), "vessel_overtaken": (5.0, 20.0),
+                        "vessel_traffic": (45.0, 135.0)}[kind]
+            assert expected[0] - 1e-6 <= abs(relative) <= expected[1] + 1e-6, (kind, seed, relative)
+        assert 200.0 - 20.0 <= first_meeting <= 1200.0 + 20.0
+
+
+def test_crossings_come_from_both_sides():
+    sides = set()
+    for seed in range(1, 9):
+        s = generate("vessel_crossing", seed)
+        start, target = np.asarray(s.start.position), np.asarray(s.mission[0].position)
+        route = math.degrees(math.atan2(*(target - start)[::-1]))
+        sides.add((s.moving_obstacles[0].motion.heading_deg - route) % 360.0 < 180.0)
+    assert sides == {True, False}
 
 
 def test_unknown_family_is_refused():

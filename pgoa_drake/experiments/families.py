@@ -35,7 +35,13 @@ Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
   cannot stop, so it can keep D_s through a gap only with room to line up with it, and
   it cannot turn round in a dead end under 2 R_turn + 2 D_s = 100 m wide.)
 
-Every family also gets 0-5 random convex obstacles (radius 30-80 m) scattered about the
+- ``vessel_head_on``, ``vessel_crossing`` (from either side, 60-120 deg off),
+  ``vessel_overtaking`` (a slower vessel ahead), ``vessel_overtaken`` (a faster one from
+  astern, converging) and ``vessel_traffic`` (2-5 vessels crossing the route): moving
+  vessels in open water, each on a collision course with an AUV that flies straight at
+  the target at cruise speed (issue 14); no convex clutter.
+
+Every static family also gets 0-5 random convex obstacles (radius 30-80 m) scattered about the
 route, kept ``min_gap`` from the structure (about a third of the maps get none).
 """
 
@@ -49,6 +55,7 @@ import numpy as np
 import shapely
 
 from pgoa_drake.world import generation as world_gen
+from pgoa_drake.world.moving import ConstantVelocity, MovingBody, MovingObstacle
 from pgoa_drake.experiments.scenario import (PolygonObstacle, Scenario, ScenarioError, StartConfig, VortexObstacle,
                                  WallObstacle, Waypoint, WorldConfig, obstacle_polygon, validate_scenario)
 
@@ -72,6 +79,8 @@ class Layout:
     start: tuple[float, float]
     psi_deg: float
     mission: list[Waypoint]
+    moving: list = dc.field(default_factory=list)
+    """MovingObstacle entries (the vessel encounters)."""
 
 
 def _rot(angle: float) -> np.ndarray:
@@ -308,6 +317,85 @@ def cluttered(rng: np.random.Generator) -> Layout:
     return Layout(posts, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
 
 
+# -- vessel encounters (issue 14) -----------------------------------------------------------------
+VESSEL_LENGTHS = (5.0, 60.0)
+"""Length of a generated vessel [m]; its beam is 20-35 % of it."""
+VESSEL_SPEEDS = (0.5, 2.0)
+"""Speed of a generated vessel [m/s]: up to the AUV's avoidance speed."""
+OVERTAKING_SPEEDS = (4.0, 5.0)
+"""Speed of the vessel that overtakes the AUV [m/s]: above its 3.5 m/s cruise, the only
+kind above VESSEL_SPEEDS (a 2 m/s vessel cannot catch it)."""
+ENCOUNTER_AT = (400.0, 900.0)
+"""How far along the route [m] the AUV would meet the vessel, flying straight at cruise speed."""
+CRUISE = 3.5
+"""The AUV's cruise speed the encounters are timed for [m/s] (AuvConfig's default)."""
+
+
+def _hull(rng: np.random.Generator) -> list[list[float]]:
+    """A vessel outline with a pointed bow along +x, 5-60 m long."""
+    length = rng.uniform(*VESSEL_LENGTHS)
+    beam = length * rng.uniform(0.2, 0.35)
+    a, b = 0.5 * length, 0.5 * beam
+    return [[round(x, 3), round(y, 3)] for x, y in ((-a, -b), (a - b, -b), (a, 0.0), (a - b, b), (-a, b))]
+
+
+def _on_course(rng: np.random.Generator, meet, direction: float, speed: float, t_meet: float) -> MovingObstacle:
+    """A vessel heading `direction` [rad] at `speed` that is at `meet` (jittered by up to
+    2 m) at `t_meet` [s]: on a collision course with an AUV that is there then."""
+    meet = np.asarray(meet, float) + rng.uniform(-2.0, 2.0, 2)
+    start = meet - speed * t_meet * np.array([math.cos(direction), math.sin(direction)])
+    return MovingObstacle(shape=_hull(rng), motion=ConstantVelocity(
+        list(_xy(start)), round(math.degrees(direction), 3), round(speed, 3)))
+
+
+def _encounter(rng: np.random.Generator, vessels) -> Layout:
+    """A route across the world and the vessels `vessels(rng, start, along, t_meet, meet)`
+    returns, the first meeting ENCOUNTER_AT along it."""
+    start, target, along, _ = _route_frame(rng, rng.uniform(1300.0, 1700.0))
+    d = rng.uniform(*ENCOUNTER_AT)
+    heading = math.atan2(along[1], along[0])
+    moving = vessels(rng, start, heading, d / CRUISE, start + d * along)
+    return Layout([], _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))], moving)
+
+
+def vessel_head_on(rng: np.random.Generator) -> Layout:
+    return _encounter(rng, lambda rng, s, h, t, m: [
+        _on_course(rng, m, h + math.pi + math.radians(rng.uniform(-5.0, 5.0)), rng.uniform(*VESSEL_SPEEDS), t)])
+
+
+def vessel_crossing(rng: np.random.Generator) -> Layout:
+    # From starboard (the vessel heads to the AUV's port side) or from port, 60-120 deg off.
+    side = rng.choice([1.0, -1.0])
+    return _encounter(rng, lambda rng, s, h, t, m: [
+        _on_course(rng, m, h + side * math.radians(rng.uniform(60.0, 120.0)), rng.uniform(*VESSEL_SPEEDS), t)])
+
+
+def vessel_overtaking(rng: np.random.Generator) -> Layout:
+    # The AUV overtakes a slower vessel ahead on (nearly) the same course.
+    return _encounter(rng, lambda rng, s, h, t, m: [
+        _on_course(rng, m, h + math.radians(rng.uniform(-5.0, 5.0)), rng.uniform(*VESSEL_SPEEDS), t)])
+
+
+def vessel_overtaken(rng: np.random.Generator) -> Layout:
+    # A faster vessel from astern, converging by 5-20 deg from either side, catches the AUV.
+    side = rng.choice([1.0, -1.0])
+    return _encounter(rng, lambda rng, s, h, t, m: [
+        _on_course(rng, m, h + side * math.radians(rng.uniform(5.0, 20.0)), rng.uniform(*OVERTAKING_SPEEDS), t)])
+
+
+def vessel_traffic(rng: np.random.Generator) -> Layout:
+    # 2-5 vessels crossing the route from either side, met 200-1200 m along it.
+    def vessels(rng, start, h, _t, _m):
+        along = np.array([math.cos(h), math.sin(h)])
+        out = []
+        for d in np.sort(rng.uniform(200.0, 1200.0, int(rng.integers(2, 6)))):
+            side = rng.choice([1.0, -1.0])
+            out.append(_on_course(rng, start + d * along, h + side * math.radians(rng.uniform(45.0, 135.0)),
+                                  rng.uniform(*VESSEL_SPEEDS), d / CRUISE))
+        return out
+    return _encounter(rng, vessels)
+
+
 HEAD_ON = {"wall": [[540.0, 700.0], [550.0, 700.0], [550.0, 1300.0], [540.0, 1300.0]],
            "block": [[540.0, 950.0], [640.0, 950.0], [640.0, 1050.0], [540.0, 1050.0]]}
 """A 600 m wall and a 100 m block across the way of :func:`head_on`, near face 40 m ahead."""
@@ -327,8 +415,12 @@ def head_on(obstacle: str, duration: float = 40.0) -> Scenario:
 FAMILIES: dict[str, Callable[[np.random.Generator], Layout]] = {
     "u_trap": u_trap, "c_trap": c_trap, "spiral": spiral, "long_wall": long_wall,
     "gap_barrier": gap_barrier, "cluttered": cluttered, "narrow_gaps": narrow_gaps,
+    "vessel_head_on": vessel_head_on, "vessel_crossing": vessel_crossing, "vessel_overtaking": vessel_overtaking,
+    "vessel_overtaken": vessel_overtaken, "vessel_traffic": vessel_traffic,
 }
 """Family name -> its generator."""
+ENCOUNTERS = ("vessel_head_on", "vessel_crossing", "vessel_overtaking", "vessel_overtaken", "vessel_traffic")
+"""The families of moving vessels in open water (no convex clutter)."""
 CLUTTER_COUNTS = (0, 0, 1, 2, 3, 5)
 """How many random convex obstacles a map gets: one of these, uniformly."""
 
@@ -355,8 +447,8 @@ def _with_clutter(rng: np.random.Generator, layout: Layout, clearance: float) ->
 
 def check_map(scenario: Scenario, clearance: float) -> str | None:
     """Why `scenario` is not a valid family map (None if it is): start and targets inside
-    the world and `clearance` from every obstacle, and a D_s-clear route through the
-    mission on the known map."""
+    the world and `clearance` from every obstacle, every vessel starting inside the world,
+    and a D_s-clear route through the mission on the known map."""
     from pgoa_drake.experiments.oracle import scenario_oracle
 
     polys = [obstacle_polygon(o) for o in scenario.obstacles]
@@ -368,6 +460,9 @@ def check_map(scenario: Scenario, clearance: float) -> str | None:
             return f"{name} {p} is outside the world"
         if polys and union.distance(shapely.Point(p)) < clearance:
             return f"{name} {p} is within {clearance:g} m of an obstacle"
+    for i, m in enumerate(scenario.moving_obstacles):
+        if not _inside(MovingBody.of(m).poses(0.0)[0], 0.0):
+            return f"moving_obstacles[{i}] starts outside the world"
     try:
         scenario_oracle(scenario, polys)
     except ValueError as e:
@@ -388,12 +483,13 @@ def generate(kind: str, seed: int, *, clutter: bool = True) -> Scenario:
     reason = "no draw"
     for _ in range(MAX_DRAWS):
         layout = FAMILIES[kind](rng)
-        obstacles = _with_clutter(rng, layout, clearance) if clutter else list(layout.obstacles)
+        mixed = clutter and kind not in ENCOUNTERS
+        obstacles = _with_clutter(rng, layout, clearance) if mixed else list(layout.obstacles)
         scenario = dc.replace(
             base, name=f"{kind}_{seed}", description=f"scenario family {kind}, seed {seed}", seed=int(seed),
             duration=DURATION_S, world=WorldConfig(list(WORLD)),
             start=StartConfig(position=list(layout.start), psi_deg=round(layout.psi_deg, 3)),
-            mission=layout.mission, obstacles=obstacles)
+            mission=layout.mission, obstacles=obstacles, moving_obstacles=list(layout.moving))
         try:
             validate_scenario(scenario)
         except ScenarioError as e:
