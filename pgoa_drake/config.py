@@ -265,6 +265,74 @@ class LosConfig:
                               "law": lim.OneOf(("los", "ilos")), "integral_gain": lim.at_least(0.0, 100.0)}
 
 
+CHI2_2DOF_99 = 9.2103
+"""The 99 % point of the chi-square distribution with 2 degrees of freedom."""
+
+
+@dc.dataclass
+class TrackerConfig:
+    """Thresholds of the obstacle tracker (:func:`pgoa_drake.tracking.tracker.step`; issue 14,
+    beyond the paper)."""
+
+    accel_std: float = 0.1
+    """Process noise: the standard deviation of a track's unmodelled acceleration [m/s^2]
+    (a vessel holding course and speed; a turning one needs more)."""
+    measurement_std: float = 2.0
+    """Least standard deviation of a detection's centroid in x and y [m]; a detection's own
+    is the larger of this and a quarter of its extent."""
+    gate: float = CHI2_2DOF_99
+    """A detection may update a track only within this squared Mahalanobis distance."""
+    gate_min_m: float = 10.0
+    """...or within this distance of the track's predicted centre [m], whatever its
+    covariance (a new track's is large, a long-lived one's may be too small)."""
+    initial_speed_std: float = 3.0
+    """Velocity standard deviation of a new track [m/s] (about the fastest vessel)."""
+    confirm_hits: int = 3
+    """Updates before a tentative track is classified."""
+    max_coast_s: float = 5.0
+    """A track not updated for this long is dropped [s] (it survives shorter occlusions)."""
+    tentative_coast_s: float = 0.5
+    """A tentative track not updated for this long is dropped [s]."""
+    moving_coast_s: float = 20.0
+    """A MOVING track not updated for this long is dropped [s]: a vessel that has left the
+    fan (beside or behind the AUV) is still predicted, at its growing uncertainty."""
+    min_speed: float = 0.3
+    """Speeds below this never count as moving [m/s]."""
+    moving_test: float = CHI2_2DOF_99
+    """An update votes 'moving' when v^T P_v^-1 v exceeds this (and the speed min_speed)."""
+    moving_votes: int = 5
+    """A track is MOVING once its moving votes exceed its static ones by this many; it
+    stays MOVING until they no longer exceed them."""
+    max_moving_extent: float = 70.0
+    """A track whose extent (largest distance of a return from its centroid) exceeds this
+    is STATIC [m]: vessels are 5-60 m."""
+    edge_beams: int = 1
+    """A detection whose first or last beam is within this many beams of the fan's edge
+    is clipped."""
+    range_fraction: float = 0.95
+    """A detection with a return beyond this fraction of the sonar range is clipped."""
+    merge_distance: float = 8.0
+    """Perceived obstacles whose returns come within this of each other are one detection
+    [m]: a vessel's bow and side split where the range jumps."""
+    free_lags_s: list[float] = dc.field(default_factory=lambda: [1.0, 2.0, 4.0, 8.0])
+    """How long ago the pings are that a return is checked against for free space [s]: a
+    vessel at 0.5 m/s clears free_margin after about 6 s, one at 2 m/s after 1.5 s."""
+    free_margin: float = 3.0
+    """A return is in free space only where the earlier beams reached this much beyond it [m]
+    (about 4 sigma of the range noise at 80 m, and the heading noise's sideways error)."""
+    free_points: int = 2
+    """Returns in free space that make an update vote moving."""
+
+    BOUNDS: ClassVar[dict] = {
+        "accel_std": lim.positive(100.0, "m/s^2"), "measurement_std": lim.DISTANCE, "gate": lim.positive(1e6),
+        "gate_min_m": lim.MARGIN, "initial_speed_std": lim.SPEED, "confirm_hits": lim.count(1, 1000),
+        "max_coast_s": lim.HOLD, "tentative_coast_s": lim.HOLD, "moving_coast_s": lim.HOLD, "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),
+        "moving_test": lim.positive(1e6), "moving_votes": lim.count(1, 1000), "max_moving_extent": lim.DISTANCE,
+        "edge_beams": lim.count(0, lim.MAX_BEAMS), "range_fraction": lim.positive(1.0),
+        "merge_distance": lim.MARGIN, "free_lags_s": lim.Items(lim.positive(lim.MAX_TIME, "s"), 1, 16, "lags"),
+        "free_margin": lim.MARGIN, "free_points": lim.count(1, lim.MAX_BEAMS)}
+
+
 @dc.dataclass
 class PerceptionConfig:
     """Parameters of the perception stage (Eq 8, 12, 27, 29, 35).

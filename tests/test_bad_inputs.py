@@ -18,7 +18,7 @@ from pgoa_drake import limits as lim
 from pgoa_drake.cli import main
 from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners import PLANNERS
-from pgoa_drake.config import NomotoModel, RemusModel
+from pgoa_drake.config import NomotoModel, RemusModel, TrackerConfig
 from pgoa_drake.world.currents import EddyCurrent, ShearCurrent, TidalCurrent, UniformCurrent
 from pgoa_drake.world.moving import ConstantTurn, ConstantVelocity, MovingObstacle, WaypointPath
 from pgoa_drake.experiments.scenario import (RandomObstacles, Scenario, StartConfig, VortexObstacle, WallObstacle,
@@ -65,6 +65,7 @@ SECTIONS = {
     "current[0]:eddy": (EddyCurrent, lambda kv: "current:\n  - !EddyCurrent {"
                         + (kv if kv.startswith("core_radius:") else "core_radius: 50.0, " + kv) + "}\n"),
     "current[0]:tidal": (TidalCurrent, lambda kv: f"current:\n  - !TidalCurrent {{{kv}}}\n"),
+    "tracking": (TrackerConfig, lambda kv: f"tracking: {{{kv}}}\n"),
     "moving_obstacles[0]": (MovingObstacle, lambda kv: f"moving_obstacles:\n  - {{{kv}}}\n"),
     "moving_obstacles[0].motion:velocity": (
         ConstantVelocity, lambda kv: f"moving_obstacles:\n  - {{motion: !ConstantVelocity {{{kv}}}}}\n"),

@@ -90,15 +90,15 @@ def test_a_track_survives_a_short_occlusion_and_is_dropped_after_a_long_one():
     assert [tr.id for tr in state.tracks] == [0] and state.tracks[0].cls == TrackClass.MOVING
     during = [s for t, s in history if 8.0 <= t < 11.0]
     assert all(len(s.tracks) == 1 for s in during)                  # coasted on its prediction
-    state, _ = _run(truth, 20.0, hidden=lambda t, k: t >= 10.0)
-    assert state.tracks == ()                                       # gone 5 s after the last sighting
+    state, _ = _run(truth, 10.0 + CFG.moving_coast_s + 1.0, hidden=lambda t, k: t >= 10.0)
+    assert state.tracks == ()                                       # gone moving_coast_s after the last sighting
 
 
-def test_clipped_detections_neither_start_tracks_nor_vote():
+def test_clipped_detections_cast_no_velocity_vote():
     state = TrackerState()
-    for n in range(50):
+    for n in range(50):   # a clipped view whose centre slides at 10 m/s
         state = tk.step(state, [_det([10.0 + n, 0.0], clipped=True)], n * PING, CFG)
-    assert state.tracks == ()
+    assert [tr.cls for tr in state.tracks] == [TrackClass.STATIC]
 
 
 def test_a_large_obstacle_is_static_whatever_its_centroid_does():
@@ -186,3 +186,31 @@ def test_free_space_of_a_ping_by_hand():
     pts = np.array([[30.0, 0.0], [48.0, 0.0], [30.0, 60.0], [-30.0, 0.0]])
     # Ahead at 30 m: free (the beams reached 50 m); at 48 m: within the 3 m margin; 63 deg off: outside the fan; behind.
     assert tk.in_free_space(pts, ping, offsets, SONAR.range, 3.0).tolist() == [True, False, False, False]
+
+
+# -- the system, through a context -------------------------------------------------------------
+def test_tracker_system_steps_once_per_new_ping_at_its_ping_time():
+    from pgoa_drake.systems.obstacle_tracker import ObstacleTracker
+
+    system = ObstacleTracker(SONAR, PERCEPTION, CFG, max_tracks=4)
+    ctx = system.CreateDefaultContext()
+    body = MovingBody([[-15, -4], [12, -4], [15, 0], [12, 4], [-15, 4]],
+                      ConstantVelocity([60.0, -20.0], heading_deg=90.0, speed=1.5))
+    world, offsets = World([], moving=(body,)), sonar.beam_offsets(SONAR)
+    pose = np.zeros(4)
+    system.GetInputPort("ping_state").FixValue(ctx, pose)
+    faults = np.zeros(5)
+    for k in range(60):
+        t = k * PING
+        system.GetInputPort("ranges").FixValue(ctx, sonar.scan(world, pose, SONAR, offsets, t=t))
+        faults[0] = k
+        system.GetInputPort("sonar_faults").FixValue(ctx, faults)
+        for _ in range(2):   # the same ping twice: stepped once
+            ctx.SetTime(t + PING)
+            system.CalcForcedUnrestrictedUpdate(ctx, ctx.get_mutable_state())
+    tracks = system.GetOutputPort("tracks").Eval(ctx)
+    assert tracks.t == pytest.approx(59 * PING)             # the held ping's own time
+    (tr,) = [tr for tr in tracks.tracks if tr.hits >= CFG.confirm_hits]
+    assert tr.hits == 60 and tr.cls == TrackClass.MOVING
+    v = system.GetOutputPort("tracks_vector").Eval(ctx).reshape(4, len(tk.TRACK_FIELDS))
+    assert v[0, 1] == TrackClass.MOVING and v[0, 5] == pytest.approx(1.5, abs=0.3) and np.isnan(v[1:]).all()

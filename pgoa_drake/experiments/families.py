@@ -39,7 +39,8 @@ Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
   ``vessel_overtaking`` (a slower vessel ahead), ``vessel_overtaken`` (a faster one from
   astern, converging) and ``vessel_traffic`` (2-5 vessels crossing the route): moving
   vessels in open water, each on a collision course with an AUV that flies straight at
-  the target at cruise speed (issue 14); no convex clutter.
+  the target at cruise speed (issue 14); no convex clutter, and the tracker on
+  (``tracking:``), for the planners that use tracks.
 
 Every static family also gets 0-5 random convex obstacles (radius 30-80 m) scattered about the
 route, kept ``min_gap`` from the structure (about a third of the maps get none).
@@ -54,6 +55,7 @@ from typing import Callable
 import numpy as np
 import shapely
 
+from pgoa_drake.config import TrackerConfig
 from pgoa_drake.world import generation as world_gen
 from pgoa_drake.world.moving import ConstantVelocity, MovingBody, MovingObstacle
 from pgoa_drake.experiments.scenario import (PolygonObstacle, Scenario, ScenarioError, StartConfig, VortexObstacle,
@@ -489,7 +491,8 @@ def generate(kind: str, seed: int, *, clutter: bool = True) -> Scenario:
             base, name=f"{kind}_{seed}", description=f"scenario family {kind}, seed {seed}", seed=int(seed),
             duration=DURATION_S, world=WorldConfig(list(WORLD)),
             start=StartConfig(position=list(layout.start), psi_deg=round(layout.psi_deg, 3)),
-            mission=layout.mission, obstacles=obstacles, moving_obstacles=list(layout.moving))
+            mission=layout.mission, obstacles=obstacles, moving_obstacles=list(layout.moving),
+            tracking=TrackerConfig() if kind in ENCOUNTERS else None)
         try:
             validate_scenario(scenario)
         except ScenarioError as e:

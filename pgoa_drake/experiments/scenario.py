@@ -20,7 +20,8 @@ from pgoa_drake import yaml_check
 from pgoa_drake.world import generation as world_gen
 from pgoa_drake.world.currents import CurrentField
 from pgoa_drake.world.moving import MovingBody, MovingObstacle
-from pgoa_drake.config import AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, RemusModel, SonarConfig
+from pgoa_drake.config import (AuvConfig, LosConfig, NavigationConfig, PerceptionConfig, RemusModel, SonarConfig,
+                               TrackerConfig)
 from pgoa_drake.planners import PlannerConfig, default_planner_config
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 from pgoa_drake.vehicle import remus
@@ -177,6 +178,9 @@ class Scenario:
     moving_obstacles: list[MovingObstacle] = dc.field(default_factory=list)
     """Obstacles that move on a known schedule (vessels; :mod:`pgoa_drake.world.moving`);
     empty, a static world (the paper)."""
+    tracking: Optional[TrackerConfig] = None
+    """Track the sonar's obstacles across pings (:mod:`pgoa_drake.tracking.tracker`), for the
+    planners that use tracks (PGOA); null: no tracker, every return is static (the paper)."""
     current: list[CurrentField] = dc.field(default_factory=list)
     """The water's motion: the sum of these fields (:mod:`pgoa_drake.world.currents`); empty,
     still water (the paper)."""
@@ -193,7 +197,7 @@ class Scenario:
         "mission": lim.Each(1, lim.MAX_WAYPOINTS, "waypoints"), "obstacles": lim.Each(0, lim.MAX_OBSTACLES, "obstacles"),
         "moving_obstacles": lim.Each(0, lim.MAX_OBSTACLES, "moving obstacles"),
         "current": lim.Each(0, lim.MAX_CURRENT_FIELDS, "current fields"),
-        "random_obstacles": lim.Maybe(lim.Nested())}
+        "random_obstacles": lim.Maybe(lim.Nested()), "tracking": lim.Maybe(lim.Nested())}
     """Field bounds (:mod:`pgoa_drake.limits`); every nested config has its own table."""
 
 

@@ -35,6 +35,7 @@ from pgoa_drake.systems.navigation import NavigationEstimate
 from pgoa_drake.systems.los_guidance import LosGuidance
 from pgoa_drake.systems.mission_manager import MissionManager
 from pgoa_drake.systems.obstacle_classifier import ObstacleClassifier
+from pgoa_drake.systems.obstacle_tracker import ObstacleTracker
 from pgoa_drake.systems.ocean_current import OceanCurrent
 from pgoa_drake.systems.return_confirmation import ReturnConfirmation
 from pgoa_drake.world import currents
@@ -105,7 +106,7 @@ def build_diagram(scenario: Scenario, world: World | None = None,
     classifier = builder.AddNamedSystem("classifier", ObstacleClassifier(sonar_cfg, scenario.perception))
     if planner_system is None:
         planner_system = PlannerSystem(make_planner(scenario.planner, scenario), initial_state(scenario)[3],
-                                       ground_velocity=bool(scenario.current))
+                                       ground_velocity=bool(scenario.current), tracks=scenario.tracking is not None)
     planner = builder.AddNamedSystem("planner", planner_system)
     los = builder.AddNamedSystem("los_guidance", LosGuidance(auv_cfg, scenario.guidance))
 
@@ -145,6 +146,14 @@ def build_diagram(scenario: Scenario, world: World | None = None,
         systems["confirmation"] = confirm
     builder.Connect(ping_pose, classifier.GetInputPort("state"))
     builder.Connect(ranges, classifier.GetInputPort("ranges"))
+    if scenario.tracking is not None:
+        tracks = builder.AddNamedSystem("tracker", ObstacleTracker(sonar_cfg, scenario.perception, scenario.tracking))
+        builder.Connect(ranges, tracks.GetInputPort("ranges"))
+        builder.Connect(ping_pose, tracks.GetInputPort("ping_state"))
+        builder.Connect(sonar.GetOutputPort("sonar_faults"), tracks.GetInputPort("sonar_faults"))
+        if planner.HasInputPort("tracks"):
+            builder.Connect(tracks.GetOutputPort("tracks"), planner.GetInputPort("tracks"))
+        systems["tracker"] = tracks
     builder.Connect(classifier.GetOutputPort("perception"), planner.GetInputPort("perception"))
     if planner.HasInputPort("nearest_return"):
         builder.Connect(classifier.GetOutputPort("nearest_return"), planner.GetInputPort("nearest_return"))
@@ -170,8 +179,11 @@ def build_diagram(scenario: Scenario, world: World | None = None,
                for name, (sys, port) in logged.items()}
     slow = planner_system.replan_period if isinstance(planner_system, PlannerSystem) else \
         scenario.planner.replan_period
+    slow_logged = dict(SLOW_LOGGED_PORTS)
+    if "tracker" in systems:
+        slow_logged["tracks"] = ("tracker", "tracks_vector")
     slow_loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(port), builder, slow)
-                    for name, (sys, port) in SLOW_LOGGED_PORTS.items()}
+                    for name, (sys, port) in slow_logged.items()}
     if extend is not None:
         extend(builder, systems)
     return EpisodeDiagram(builder.Build(), systems, loggers, slow_loggers, world, scenario, logged)

@@ -50,9 +50,13 @@ class PlannerState(Immutable):
 class PlannerSystem(LeafSystem):
     """With `ground_velocity`, an input ``ground_velocity`` (2: the velocity over ground [m/s],
     a DVL's) is appended to the state the planner is given: [x, y, psi, u, vx, vy]
-    (:func:`pgoa_drake.planners.common.water_estimate` reads the current off it)."""
+    (:func:`pgoa_drake.planners.common.water_estimate` reads the current off it). With
+    `tracks`, and a planner that ``sees_tracks``, an abstract input ``tracks`` (the
+    :class:`~pgoa_drake.tracking.tracker.TrackerState` of an ObstacleTracker) is handed to
+    its ``plan`` as ``tracks=``."""
 
-    def __init__(self, planner: Planner, initial_speed: float, ground_velocity: bool = False):
+    def __init__(self, planner: Planner, initial_speed: float, ground_velocity: bool = False,
+                 tracks: bool = False):
         super().__init__()
         if not isinstance(planner, Planner):
             raise TypeError(f"{type(planner).__name__} does not satisfy the Planner contract (planners.base)")
@@ -61,6 +65,8 @@ class PlannerSystem(LeafSystem):
         self._perception = self.DeclareAbstractInputPort("perception", AbstractValue.Make(None))
         self._target = self.DeclareVectorInputPort("target", 2)
         self._ground = self.DeclareVectorInputPort("ground_velocity", 2) if ground_velocity else None
+        self._tracks = (self.DeclareAbstractInputPort("tracks", AbstractValue.Make(None))
+                        if tracks and getattr(planner, "sees_tracks", False) else None)
         initial = PlannerState(frozen(guidance_vector.hold(initial_speed)), frozen(np.zeros(DIAGNOSTIC_SIZE)),
                                frozen(np.full(2 * MAX_PREDICTED, np.nan)), planner.initial_memory())
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(initial))
@@ -107,9 +113,10 @@ class PlannerSystem(LeafSystem):
         previous = self.plan_state(context)
         perception = self._perception.Eval(context) if self.planner.needs_perception else None
         start = time.perf_counter()
+        extra = {} if self._tracks is None else {"tracks": self._tracks.Eval(context)}
         result: PlanResult = self.planner.plan(
             context.get_time(), self._navigation(context), perception, self._target.Eval(context),
-            previous.memory)
+            previous.memory, **extra)
         plan_ms = 1e3 * (time.perf_counter() - start)
         replans = previous.replans + 1
         period = self.replan_period

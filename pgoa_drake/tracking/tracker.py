@@ -21,7 +21,8 @@ not differ from zero, votes static. A track is MOVING once its votes reach
 ``moving_votes`` and stays so while they are positive; a track larger than
 ``max_moving_extent`` (a wall, a reef) is always STATIC. A segment cut by the fan's edge
 beams or by the sonar's range grows and shrinks as the AUV turns or closes: it updates a
-track with its extent as its noise, but starts none and casts no vote.
+track with its extent as its noise, and only its free-space evidence counts (its velocity
+casts no static vote).
 
 The filter is a small numpy one (about 30 lines, predict and update in closed form for
 4 states): a library such as filterpy adds a dependency, unmaintained since 2018, for
@@ -37,75 +38,11 @@ from __future__ import annotations
 import dataclasses as dc
 import enum
 import math
-from typing import ClassVar
 
 import numpy as np
 
-from pgoa_drake import limits as lim
+from pgoa_drake.config import TrackerConfig
 from pgoa_drake.immutable import Immutable, frozen
-
-CHI2_2DOF_99 = 9.2103
-"""The 99 % point of the chi-square distribution with 2 degrees of freedom."""
-
-
-@dc.dataclass
-class TrackerConfig:
-    """Thresholds of :func:`step`."""
-
-    accel_std: float = 0.1
-    """Process noise: the standard deviation of a track's unmodelled acceleration [m/s^2]
-    (a vessel holding course and speed; a turning one needs more)."""
-    measurement_std: float = 2.0
-    """Least standard deviation of a detection's centroid in x and y [m]; a detection's own
-    is the larger of this and a quarter of its extent."""
-    gate: float = CHI2_2DOF_99
-    """A detection may update a track only within this squared Mahalanobis distance."""
-    gate_min_m: float = 10.0
-    """...or within this distance of the track's predicted centre [m], whatever its
-    covariance (a new track's is large, a long-lived one's may be too small)."""
-    initial_speed_std: float = 3.0
-    """Velocity standard deviation of a new track [m/s] (about the fastest vessel)."""
-    confirm_hits: int = 3
-    """Updates before a tentative track is classified."""
-    max_coast_s: float = 5.0
-    """A track not updated for this long is dropped [s] (it survives shorter occlusions)."""
-    tentative_coast_s: float = 0.5
-    """A tentative track not updated for this long is dropped [s]."""
-    min_speed: float = 0.3
-    """Speeds below this never count as moving [m/s]."""
-    moving_test: float = CHI2_2DOF_99
-    """An update votes 'moving' when v^T P_v^-1 v exceeds this (and the speed min_speed)."""
-    moving_votes: int = 5
-    """A track is MOVING once its moving votes exceed its static ones by this many; it
-    stays MOVING until they no longer exceed them."""
-    max_moving_extent: float = 70.0
-    """A track whose extent (largest distance of a return from its centroid) exceeds this
-    is STATIC [m]: vessels are 5-60 m."""
-    edge_beams: int = 1
-    """A detection whose first or last beam is within this many beams of the fan's edge
-    is clipped."""
-    range_fraction: float = 0.95
-    """A detection with a return beyond this fraction of the sonar range is clipped."""
-    merge_distance: float = 8.0
-    """Perceived obstacles whose returns come within this of each other are one detection
-    [m]: a vessel's bow and side split where the range jumps."""
-    free_lags_s: list[float] = dc.field(default_factory=lambda: [1.0, 2.0, 4.0, 8.0])
-    """How long ago the pings are that a return is checked against for free space [s]: a
-    vessel at 0.5 m/s clears free_margin after about 6 s, one at 2 m/s after 1.5 s."""
-    free_margin: float = 3.0
-    """A return is in free space only where the earlier beams reached this much beyond it [m]
-    (about 4 sigma of the range noise at 80 m, and the heading noise's sideways error)."""
-    free_points: int = 2
-    """Returns in free space that make an update vote moving."""
-
-    BOUNDS: ClassVar[dict] = {
-        "accel_std": lim.positive(100.0, "m/s^2"), "measurement_std": lim.DISTANCE, "gate": lim.positive(1e6),
-        "gate_min_m": lim.MARGIN, "initial_speed_std": lim.SPEED, "confirm_hits": lim.count(1, 1000),
-        "max_coast_s": lim.HOLD, "tentative_coast_s": lim.HOLD, "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),
-        "moving_test": lim.positive(1e6), "moving_votes": lim.count(1, 1000), "max_moving_extent": lim.DISTANCE,
-        "edge_beams": lim.count(0, lim.MAX_BEAMS), "range_fraction": lim.positive(1.0),
-        "merge_distance": lim.MARGIN, "free_lags_s": lim.Items(lim.positive(lim.MAX_TIME, "s"), 1, 16, "lags"),
-        "free_margin": lim.MARGIN, "free_points": lim.count(1, lim.MAX_BEAMS)}
 
 
 class TrackClass(enum.IntEnum):
@@ -201,7 +138,7 @@ def in_free_space(points: np.ndarray, ping: Ping, offsets: np.ndarray, max_range
     k = (offsets[0] - bearing) / (offsets[0] - offsets[-1]) * (n - 1)   # fractional beam, 0 = leftmost
     lo = np.floor(k).astype(int)
     inside = (lo >= 0) & (lo < n - 1)
-    lo = np.clip(lo, 0, n - 2)
+    lo = np.minimum(np.maximum(lo, 0), n - 2)
     reach = np.minimum(ping.reach[lo], ping.reach[lo + 1])
     return inside & (rho + margin < reach) & (rho + margin < max_range)
 
@@ -214,24 +151,37 @@ def _lagged(times: np.ndarray, t: float, lag: float) -> int | None:
     return k if abs(times[k] - (t - lag)) <= 0.5 * lag else None
 
 
-def _free_votes(d: Detection, seen: tuple, pings: tuple[Ping, ...], ping: Ping | None, t: float, offsets,
-                max_range: float, config: TrackerConfig) -> int:
-    """How many returns moved: the detection's in free space of the pings free_lags_s before
-    `t` (advancing), or the track's of then in this `ping`'s free space (receding)."""
-    if d.points is None or offsets is None:
-        return 0
+def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: float, offsets, max_range: float,
+                 config: TrackerConfig) -> np.ndarray:
+    """For each (seen, detection) of `views`, how many returns moved: the detection's in free
+    space of the pings free_lags_s before `t` (advancing), or the track's of then in this
+    `ping`'s free space (receding), the more of the two. Every view is tested in one call
+    per lagged ping, and all the receding ones in one call."""
+    counts = np.zeros(len(views), int)
+    if not views or offsets is None:
+        return counts
+    points = [d.points for _, d in views]
+    sizes = np.array([len(p) for p in points])
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    every = np.concatenate(points)
+    free = np.zeros(len(every), bool)
     ping_times = np.array([p.t for p in pings])
-    seen_times = np.array([s[0] for s in seen])
-    free = np.zeros(len(d.points), bool)
-    vacated = 0
-    for lag in config.free_lags_s:
-        k = _lagged(ping_times, t, lag)
-        if k is not None:
-            free |= in_free_space(d.points, pings[k], offsets, max_range, config.free_margin)
-        k = _lagged(seen_times, t, lag)
-        if k is not None and ping is not None:
-            vacated = max(vacated, int(in_free_space(seen[k][1], ping, offsets, max_range, config.free_margin).sum()))
-    return max(int(free.sum()), vacated)
+    for k in {_lagged(ping_times, t, lag) for lag in config.free_lags_s} - {None}:
+        free |= in_free_space(every, pings[k], offsets, max_range, config.free_margin)
+    counts = np.add.reduceat(free.astype(int), starts) if len(every) else counts
+    if ping is not None:
+        old, owner = [], []
+        for v, (seen, _) in enumerate(views):
+            if seen:
+                times = np.array([e[0] for e in seen])
+                for k in sorted({_lagged(times, t, lag) for lag in config.free_lags_s} - {None}):
+                    old.append(seen[k][1])
+                    owner.append(v)
+        if old:
+            hit = in_free_space(np.concatenate(old), ping, offsets, max_range, config.free_margin).astype(int)
+            per = np.add.reduceat(hit, np.concatenate([[0], np.cumsum([len(o) for o in old])[:-1]]))
+            np.maximum.at(counts, np.array(owner), per)
+    return counts
 
 
 def detection_of(points: np.ndarray, first_beam: int, last_beam: int, ranges: np.ndarray, n_beams: int,
@@ -276,15 +226,22 @@ def detections(perception, n_beams: int, max_range: float, config: TrackerConfig
 
 
 # -- the constant-velocity filter ------------------------------------------------------------------
-def predict(x: np.ndarray, P: np.ndarray, dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
-    """Constant-velocity prediction over `dt` [s] with white-acceleration process noise."""
+def transition(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
+    """The constant-velocity model over `dt` [s]: F and the white-acceleration process noise Q."""
     F = np.eye(4)
     F[0, 2] = F[1, 3] = dt
     q = accel_std ** 2
-    g = np.array([[dt ** 4 / 4.0, dt ** 3 / 2.0], [dt ** 3 / 2.0, dt ** 2]]) * q
     Q = np.zeros((4, 4))
-    Q[np.ix_([0, 2], [0, 2])] = g
-    Q[np.ix_([1, 3], [1, 3])] = g
+    Q[0, 0] = Q[1, 1] = q * dt ** 4 / 4.0
+    Q[0, 2] = Q[2, 0] = Q[1, 3] = Q[3, 1] = q * dt ** 3 / 2.0
+    Q[2, 2] = Q[3, 3] = q * dt ** 2
+    return F, Q
+
+
+def predict(x: np.ndarray, P: np.ndarray, dt: float, accel_std: float, model=None) -> tuple[np.ndarray, np.ndarray]:
+    """Constant-velocity prediction over `dt` [s] with white-acceleration process noise
+    (`model`: :func:`transition`'s (F, Q) for this dt, if already made)."""
+    F, Q = transition(dt, accel_std) if model is None else model
     return F @ x, F @ P @ F.T + Q
 
 
@@ -296,7 +253,8 @@ def innovation(x: np.ndarray, P: np.ndarray, z: np.ndarray, r: float) -> tuple[n
 def update(x: np.ndarray, P: np.ndarray, z: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:
     """Kalman update with a position measurement `z` of standard deviation `r` [m] (Joseph form)."""
     y, S = innovation(x, P, z, r)
-    K = P[:, :2] @ np.linalg.inv(S)
+    inv = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / (S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0])
+    K = P[:, :2] @ inv
     IKH = np.eye(4)
     IKH[:, :2] -= K
     return x + K @ y, IKH @ P @ IKH.T + (r * r) * (K @ K.T)
@@ -313,12 +271,16 @@ def _moving_evidence(x: np.ndarray, P: np.ndarray, config: TrackerConfig) -> boo
     return float(v @ np.linalg.solve(P[2:, 2:], v)) > config.moving_test
 
 
-def _vote(d: Detection, x, P, seen, pings, ping, t: float, offsets, max_range: float, config: TrackerConfig) -> int:
-    """+1 (moving), -1 (static) or 0 (no evidence) from one update."""
+def _vote(moved: int, d: Detection, x, P, offsets, config: TrackerConfig) -> int:
+    """+1 (moving), -1 (static) or 0 (no evidence) from one update with `moved` returns in
+    free space (:func:`_free_counts`). A clipped view's velocity says nothing, but its
+    returns in free space still do."""
+    if offsets is not None and moved >= config.free_points:
+        return 1
+    if d.clipped:
+        return 0
     if offsets is None:   # no pings kept: the velocity test alone
         return 1 if _moving_evidence(x, P, config) else -1
-    if _free_votes(d, seen, pings, ping, t, offsets, max_range, config) >= config.free_points:
-        return 1
     return 0 if _moving_evidence(x, P, config) else -1
 
 
@@ -343,28 +305,38 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     """The tracks after the detections `found` of a ping at time `t` [s]. With the `ping`
     itself (:func:`ping_of`) and the beams' `offsets`, it is kept for the free-space test
     of later pings; without, moving and static are told by the filter's velocity alone."""
-    predicted = []
-    for tr in state.tracks:
-        x, P = predict(tr.x, tr.P, max(0.0, t - state.t), config.accel_std)
-        predicted.append((tr, x, P))
+    model = transition(max(0.0, t - state.t), config.accel_std) if state.tracks else None
+    predicted = [(tr, *predict(tr.x, tr.P, 0.0, 0.0, model)) for tr in state.tracks]
     # Gated pairs, nearest first (squared Mahalanobis distance).
     pairs = []
-    for i, (tr, x, P) in enumerate(predicted):
-        for j, d in enumerate(found):
-            y, S = innovation(x, P, d.centre, _measurement_std(d, config))
-            m2 = float(y @ np.linalg.solve(S, y))
-            if m2 <= config.gate or float(np.hypot(*y)) <= config.gate_min_m:
-                pairs.append((m2, i, j))
+    if predicted and found:
+        centres = np.array([d.centre for d in found])                       # (J, 2)
+        r2 = np.array([_measurement_std(d, config) for d in found]) ** 2    # (J,)
+        for i, (tr, x, P) in enumerate(predicted):
+            # S = P_pp + r^2 I for every detection at once, inverted in closed form (2 x 2).
+            y = centres - x[:2]
+            a, b, c = P[0, 0] + r2, P[0, 1], P[1, 1] + r2
+            m2 = (c * y[:, 0] ** 2 - 2.0 * b * y[:, 0] * y[:, 1] + a * y[:, 1] ** 2) / (a * c - b * b)
+            near = (m2 <= config.gate) | (np.hypot(y[:, 0], y[:, 1]) <= config.gate_min_m)
+            pairs += [(float(m2[j]), i, int(j)) for j in np.flatnonzero(near)]
     pairs.sort()
     track_of, detection_of_track = {}, {}
     for _, i, j in pairs:
         if i not in detection_of_track and j not in track_of:
             track_of[j], detection_of_track[i] = i, j
+    # The free-space evidence of every matched track that can still be MOVING, at once.
+    voting = {i: j for i, j in detection_of_track.items()
+              if found[j].points is not None and max(predicted[i][0].extent, found[j].extent
+                                                     if not found[j].clipped else 0.0) <= config.max_moving_extent}
+    order = sorted(voting)
+    moved = dict(zip(order, _free_counts([(predicted[i][0].seen, found[voting[i]]) for i in order], state.pings,
+                                         ping, t, offsets, max_range, config)))
     tracks, matched = [], [-1] * len(found)
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
         if j is None:
-            coast = config.tentative_coast_s if tr.cls == TrackClass.TENTATIVE else config.max_coast_s
+            coast = {TrackClass.TENTATIVE: config.tentative_coast_s, TrackClass.MOVING: config.moving_coast_s}.get(
+                tr.cls, config.max_coast_s)
             if t - tr.t_seen <= coast:
                 tracks.append(dc.replace(tr, x=frozen(x), P=frozen(P)))
             continue
@@ -373,16 +345,20 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
         votes = tr.votes
         extent = max(tr.extent, d.extent) if not d.clipped else tr.extent
         seen = tr.seen
-        if not d.clipped:
-            votes = max(0, votes + _vote(d, x, P, seen, state.pings, ping, t, offsets, max_range, config))
-            seen = _kept(seen, t, config) + ((t, d.points),)
+        if extent <= config.max_moving_extent:   # a larger one is STATIC whatever the votes
+            votes = max(0, votes + _vote(int(moved.get(i, 0)), d, x, P, offsets, config))
+            # Kept every half the shortest lag: enough for each lag to find one near it.
+            if d.points is not None and (not seen or t - seen[-1][0] >= 0.5 * min(config.free_lags_s) - 1e-9):
+                seen = _kept(seen, t, config) + ((t, d.points),)
+        else:
+            seen = ()
         hits = tr.hits + 1
         tracks.append(Track(tr.id, frozen(x), frozen(P), extent, hits, votes, t,
                             _classify(votes, hits, extent, tr.cls, config), seen))
         matched[j] = tr.id
     next_id = state.next_id
     for j, d in enumerate(found):
-        if j in track_of or d.clipped:
+        if j in track_of:
             continue
         P = np.diag([_measurement_std(d, config) ** 2] * 2 + [config.initial_speed_std ** 2] * 2)
         tracks.append(Track(next_id, frozen(np.array([*d.centre, 0.0, 0.0])), frozen(P), d.extent, 1, 0, t,
@@ -391,8 +367,12 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
         matched[j] = next_id
         next_id += 1
     pings = state.pings
-    if ping is not None:
-        pings = tuple(p for p in pings if p.t >= t - 1.5 * max(config.free_lags_s)) + (ping,)
+    if ping is not None:   # oldest first: drop from the front what no lag can pick
+        horizon = t - 1.5 * max(config.free_lags_s)
+        k = 0
+        while k < len(pings) and pings[k].t < horizon:
+            k += 1
+        pings = pings[k:] + (ping,)
     return TrackerState(tuple(tracks), next_id, t, tuple(matched), pings)
 
 
@@ -409,3 +389,64 @@ def tracks_vector(state: TrackerState, max_tracks: int) -> np.ndarray:
         P = tr.P
         out[k] = [tr.id, int(tr.cls), *tr.x, P[0, 0], P[0, 1], P[1, 1], P[2, 2], P[2, 3], P[3, 3], tr.extent]
     return out.ravel()
+
+
+def detections_from_ranges(ranges: np.ndarray, pose, offsets: np.ndarray, d_b: float, max_range: float,
+                           config: TrackerConfig) -> list[Detection]:
+    """The detections of one ping straight from its ranges (Eq 7-8's segmentation, without
+    the rest of the perception: the tracker looks at every ping, the planner once a replan)."""
+    from pgoa_drake.perception.segmentation import segment_beams
+    from pgoa_drake.sensing.sonar import beam_points
+
+    r = np.asarray(ranges, float)
+    points = beam_points(r, np.asarray(pose, float)[:3], offsets)
+    segments = [_Segment(points[a:b + 1], a, b, r[a:b + 1]) for a, b in segment_beams(points, d_b)]
+    return detections(_Scan(segments), len(r), max_range, config)
+
+
+@dc.dataclass(frozen=True)
+class _Segment:
+    points: np.ndarray
+    first_beam: int
+    last_beam: int
+    ranges: np.ndarray
+
+
+@dc.dataclass(frozen=True)
+class _Scan:
+    obstacles: list
+
+
+# -- what the planners read ---------------------------------------------------------------------
+def moving(state: TrackerState | None) -> list[Track]:
+    """The MOVING tracks of `state` (none for None)."""
+    return [] if state is None else [tr for tr in state.tracks if tr.cls == TrackClass.MOVING]
+
+
+def split_returns(points: np.ndarray, tracks: list[Track], margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """`points` (K, 2) as (static, moving): a return within a moving track's extent plus
+    `margin` [m] of its centre is the track's, kept out of the obstacle memory (it would
+    leave a wake of phantom walls)."""
+    pts = np.asarray(points, float).reshape(-1, 2)
+    if not tracks or not len(pts):
+        return pts, np.zeros((0, 2))
+    mine = np.zeros(len(pts), bool)
+    for tr in tracks:
+        mine |= np.hypot(*(pts - tr.position).T) <= tr.extent + margin
+    return pts[~mine], pts[mine]
+
+
+def predicted_movers(tracks: list[Track], t_tracks: float, times: np.ndarray, sigmas: float) -> np.ndarray:
+    """(T, N, 3): each moving track's predicted centre at `times` (N,) [s] and its radius there,
+    its extent plus `sigmas` standard deviations of its predicted position (the larger axis's,
+    grown by the velocity's covariance), from its estimate at `t_tracks`."""
+    tau = np.asarray(times, float) - t_tracks
+    out = np.empty((len(tracks), len(tau), 3))
+    for i, tr in enumerate(tracks):
+        P = tr.P
+        var_x = P[0, 0] + 2.0 * tau * P[0, 2] + tau * tau * P[2, 2]
+        var_y = P[1, 1] + 2.0 * tau * P[1, 3] + tau * tau * P[3, 3]
+        out[i, :, 0] = tr.x[0] + tau * tr.x[2]
+        out[i, :, 1] = tr.x[1] + tau * tr.x[3]
+        out[i, :, 2] = tr.extent + sigmas * np.sqrt(np.maximum(var_x, var_y))
+    return out
