@@ -11,7 +11,7 @@ from pgoa_drake.planners.pgoa.modes import (LOCAL_MODES, TRAP_MODES, Mode, Obser
 from pgoa_drake.planners.pgoa.rules import GapCandidate
 
 CLEAR = Observation(new_target=False, had_target=False, blocked=False, blocked_near=False, close=False,
-                    turn_room=True, aligned=False, hemmed=False, walled_round=False,
+                    vessel_close=False, turn_room=True, aligned=False, hemmed=False, walled_round=False,
                     nearer_than_wall_start=False, back_at_trap_entry=False, trap_entry_is_here=False,
                     trap_entry_is_start=False, stalled=False, held=None, n_in_zone=0, gap=None)
 """Open water: the way to the target is clear and nothing is near."""
@@ -141,3 +141,9 @@ def test_the_route_strategy_never_enters_a_trap_mode():
               obs(BLOCKED, hemmed=True, route_point=ROUTE_POINT)):
         assert trap_mode(Mode.FOLLOW_WALL, o, "route") is None
         assert next_mode(Mode.FOLLOW_WALL, o, "route") == Mode.ROUTE
+
+
+def test_a_vessel_predicted_near_the_way_leaves_cruise_for_approach():
+    for strategy in ("route", "paper"):
+        assert next_mode(Mode.CRUISE, CLEAR, strategy) == Mode.CRUISE
+        assert next_mode(Mode.CRUISE, dc.replace(CLEAR, vessel_close=True), strategy) == Mode.APPROACH

@@ -75,6 +75,10 @@ class Observation:
     """The same check over the next l_s only."""
     close: bool
     """A remembered return is within D_s + ``safety_margin``."""
+    vessel_close: bool
+    """A moving track's predicted position comes within D_s + ``safety_margin`` of the
+    straight way to the target at cruise speed over the horizon (issue 14, beyond the paper;
+    always false without tracking)."""
     turn_room: bool
     """The target is ahead, or there is room for the U-turn towards it (nothing remembered
     within D_s + ``safety_margin`` + 2 R_turn)."""
@@ -171,12 +175,12 @@ def next_mode(mode: Mode, obs: Observation, strategy: str = PAPER) -> Mode:
 
 
 def local_mode(obs: Observation, *, stalled: bool = False) -> Mode:
-    """Sec 4.4-4.5 outside a trap: clear -> CRUISE (or APPROACH if something is close or a
-    U-turn needs room); blocked -> the held mode if its point still holds (not when
+    """Sec 4.4-4.5 outside a trap: clear -> CRUISE (or APPROACH if something is close, a
+    vessel's predicted track comes close, or a U-turn needs room); blocked -> the held mode if its point still holds (not when
     `stalled`: then the other side is tried afresh), else GAP with a usable gap, AVOID with
     an obstacle in the zones, DETOUR with only remembered ones."""
     if not obs.blocked:
-        return Mode.CRUISE if not obs.close and obs.turn_room else Mode.APPROACH
+        return Mode.CRUISE if not obs.close and not obs.vessel_close and obs.turn_room else Mode.APPROACH
     if obs.held is not None and not stalled:
         return obs.held
     if obs.gap is not None:

@@ -31,6 +31,7 @@ from pgoa_drake import limits as lim
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.common import PlannerContext, predicted_drift, scan_points
+from pgoa_drake.tracking import tracker
 from pgoa_drake.planners.pgoa import modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
@@ -171,6 +172,17 @@ class PgoaPlannerConfig:
     same episode. On tuning seeds 1-20 of simple, dense and vortex at 0.5 m/s it removed the
     one pass inside D_s - 1 m (vortex 3: 17.1 -> 35.3 m worst clearance) at a cost of 0.6-1.1 %
     of median path ratio (docs/results.md, Currents)."""
+    use_tracks: bool = True
+    """With a scenario's ``tracking:`` on (issue 14, beyond the paper): the returns of MOVING
+    tracks stay out of the obstacle memory and the route map (they would leave a wake of
+    phantom walls), and the program keeps each predicted point from each such track's
+    predicted position at the same time. False treats every return as static, as the paper
+    does (the comparison that shows what the prediction buys)."""
+    track_sigma: float = 2.0
+    """A moving track's radius in the program is its extent plus this many standard
+    deviations of its predicted position."""
+    track_margin: float = 5.0
+    """A return within a moving track's extent plus this of its centre is the track's [m]."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
@@ -210,6 +222,7 @@ class PgoaPlannerConfig:
         "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
         "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
+        "use_tracks": lim.Flag(), "track_sigma": lim.at_least(0.0, 10.0), "track_margin": lim.MARGIN,
         "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
@@ -260,6 +273,9 @@ class Scene:
     """Bearing of the target relative to the heading [rad]."""
     distance: float
     """Distance to the target [m]."""
+    movers: np.ndarray | None = None
+    """(T, N, 3) the moving tracks' predicted centres and radii at the horizon's steps
+    (:func:`pgoa_drake.tracking.tracker.predicted_movers`); None without any."""
 
     @property
     def pos(self) -> np.ndarray:
@@ -273,6 +289,7 @@ class Scene:
 
 class PgoaPlanner:
     needs_perception = True
+    sees_tracks = True
 
     def __init__(self, config: PgoaPlannerConfig, scenario):
         lim.check_fields(config, "planner")   # a config built in code, not loaded: the same bounds
@@ -308,14 +325,23 @@ class PgoaPlanner:
         return nearest_return < l_d <= memory.nearest_at_plan
 
     # -- the replan -------------------------------------------------------------------------
-    def plan(self, t, state, perception, target, memory: PgoaMemory) -> PlanResult:
+    def plan(self, t, state, perception, target, memory: PgoaMemory, tracks=None) -> PlanResult:
         pos, psi, u = np.asarray(state[:2], float), float(state[2]), float(state[3])
-        returns = np.concatenate([scan_points(perception), self.ctx.fence(pos)])
+        movers = tracker.moving(tracks) if self.config.use_tracks else []
+        # A moving track's returns are where it is now, not a wall: they join this replan's
+        # points, not the memory.
+        static, now = tracker.split_returns(scan_points(perception), movers, self.config.track_margin)
+        returns = np.concatenate([static, self.ctx.fence(pos)])
         obstacles = memory.obstacles.updated(returns, t)
         mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi),
                          route_map=None if memory.route_map is None else memory.route_map.updated(returns))
-        scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, self._relevant_points(obstacles, pos, u),
-                           perception)
+        predicted = None
+        if movers:
+            c = self.config
+            times = t + c.step_s * np.arange(1, c.horizon_steps + 1)
+            predicted = tracker.predicted_movers(movers, tracks.t, times, c.track_sigma)
+        scene = self.scene(t, np.array([pos[0], pos[1], psi]), target,
+                           np.concatenate([self._relevant_points(obstacles, pos, u), now]), perception, predicted)
         mem = dc.replace(mem, nearest_at_plan=scene.nearest)
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
@@ -326,14 +352,27 @@ class PgoaPlanner:
                               mode=int(mode))
         # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
         drift = predicted_drift(state, self.config.predict_current)
-        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift), mode=int(mode))
+        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers),
+                          mode=int(mode))
+
+    def _vessel_close(self, scene: Scene) -> bool:
+        """Whether a moving track's predicted position comes within D_s + safety_margin of
+        the straight way to the target at cruise speed, step for step, over the horizon."""
+        if scene.movers is None:
+            return False
+        c = self.config
+        along = rules.unit(scene.pose[2] + scene.target_bearing)
+        ahead = np.minimum(self.auv.cruise_speed * c.step_s * np.arange(1, c.horizon_steps + 1), scene.distance)
+        points = scene.pos + ahead[:, None] * along
+        d, _, _ = prediction.with_movers(np.full(len(points), np.inf), points, scene.movers)
+        return bool(d.min() < self.auv.safety_distance + c.safety_margin)
 
     @staticmethod
-    def scene(t, pose, target, near, perception) -> Scene:
+    def scene(t, pose, target, near, perception, movers=None) -> Scene:
         """A replan's inputs; `near` are the remembered points that matter (world frame)."""
         pose, target = np.asarray(pose, float), np.asarray(target, float)
         return Scene(t, pose, target, np.asarray(near, float).reshape(-1, 2), perception,
-                     rules.bearing_of(target, pose), float(np.hypot(*(target - pose[:2]))))
+                     rules.bearing_of(target, pose), float(np.hypot(*(target - pose[:2]))), movers)
 
     def guide(self, mode: Mode, scene: Scene, obs: Observation, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
         """The guidance point of `mode` (its held point if it still holds), and the memory in that mode."""
@@ -390,6 +429,7 @@ class PgoaPlanner:
         obs = dict(new_target=new_target, had_target=had_target, blocked=blocked,
                    blocked_near=rules.path_blocked(near, pos, scene.target, width, self.perception_config.l_s),
                    close=nearest < a.safety_distance + c.safety_margin, turn_room=turn_room,
+                   vessel_close=self._vessel_close(scene),
                    aligned=abs(scene.target_bearing) <= math.radians(c.exit_tolerance_deg),
                    hemmed=rules.blocked_bearing_fraction(near, pos, c.hemmed_radius, c.direction_bins)
                    >= c.hemmed_fraction,
@@ -680,7 +720,8 @@ class PgoaPlanner:
         return positions[index], index
 
     # -- the predictive program and the fallbacks ---------------------------------------------
-    def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None) -> PlanResult:
+    def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None,
+               movers=None) -> PlanResult:
         c, a = self.config, self.auv
         pos, psi = pose[:2], pose[2]
         speed_plan = max(u, c.min_plan_speed)
@@ -704,7 +745,7 @@ class PgoaPlanner:
             position=pos, psi=psi, speed=speed_plan, step_s=c.step_s, goal=np.asarray(decision.goal, float),
             obstacles=near, rate_bound=bound, weights=weights,
             min_distance=max(0.0, min(a.safety_distance, current - c.clearance_relax, decision.min_distance)),
-            first_turn=first_turn, first_turn_side=decision.side, drift=drift)
+            first_turn=first_turn, first_turn_side=decision.side, drift=drift, movers=movers)
         cache = mem.cache
         if (c.reuse_plan_s > 0 and cache.rates is not None and cache.solve_goal is not None
                 and t - cache.solve_time < c.reuse_plan_s - 1e-6
@@ -743,7 +784,7 @@ class PgoaPlanner:
             return rates, Fallback.NONE
         options = np.array(guesses)
         costs, clear = costs_and_clearances(options, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles,
-                                            p.weights, p.drift)
+                                            p.weights, p.drift, p.movers)
         room = prediction.escape_clearances(options, p.position, p.psi, p.speed, p.step_s, radius, wide, drift=p.drift)
         ok = (clear >= needed) & (room >= needed)
         if not ok.any():
@@ -774,7 +815,7 @@ class PgoaPlanner:
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
         candidates += program.turns_then_straight(n, bound, c.turn_steps)
         _, distances = prediction.predicted_distances(np.array(candidates), pos, psi, speed, c.step_s,
-                                                      inputs.obstacles, inputs.drift)
+                                                      inputs.obstacles, inputs.drift, inputs.movers)
         best = candidates[prediction.longest_clear(distances, needed) if c.emergency_rank == "longest_clear"
                           else int(np.argmax(distances.min(axis=1)))]
         ro = rollout(best, pos, psi, speed, c.step_s, inputs.drift)

@@ -12,6 +12,13 @@ Prediction (Eq 3 with a midpoint heading, second-order accurate for large h):
 with c the estimated water velocity (`drift`, beyond the paper; 0 in still water). The
 current does not depend on the rates, so it shifts the points and leaves every gradient
 as it is.
+
+Moving obstacles (issue 14, beyond the paper) enter the distance d_k of every term and
+of constraint (b) at the same time as the predicted point: `movers` (T, N, 3) holds, for
+each tracked moving obstacle, its predicted centre c_tk and radius rho_tk at the time of
+p_k, and d_k = min(static distance, min_t |p_k - c_tk| - rho_tk). The centres do not
+depend on the rates either, so the gradient is the unit vector from the nearer of the two,
+as for a static point.
 """
 
 from __future__ import annotations
@@ -132,6 +139,22 @@ def nearest_distances(points: np.ndarray, obstacles: np.ndarray):
     return d, grad
 
 
+def with_movers(d: np.ndarray, points: np.ndarray, movers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distances `d` (..., N) of `points` (..., N, 2) lowered to the `movers` (T, N, 3)
+    where those are nearer: (d, the unit vector from the nearer obstacle (..., N, 2), which
+    entries are the movers' (..., N) bool)."""
+    if movers is None or not len(movers):
+        return d, None, np.zeros(d.shape, bool)
+    off = points[..., None, :, :] - movers[:, :, :2]                    # (..., T, N, 2)
+    dist = np.hypot(off[..., 0], off[..., 1])
+    t = np.argmin(dist - movers[:, :, 2], axis=-2)                      # (..., N)
+    near = np.take_along_axis(dist, t[..., None, :], axis=-2)[..., 0, :]
+    dm = near - np.take_along_axis(np.broadcast_to(movers[:, :, 2], dist.shape), t[..., None, :], axis=-2)[..., 0, :]
+    unit = np.take_along_axis(off, t[..., None, :, None], axis=-3)[..., 0, :, :] / np.maximum(near, 1e-9)[..., None]
+    closer = dm < d
+    return np.where(closer, dm, d), unit, closer
+
+
 @dc.dataclass(frozen=True)
 class CostWeights:
     """k1 .. k5 of Eq 22-27 and the distances they use."""
@@ -164,7 +187,7 @@ def area_term(d: np.ndarray, w: CostWeights):
 
 
 def cost_and_gradient(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                      goal: np.ndarray, obstacles: np.ndarray, w: CostWeights, drift=None):
+                      goal: np.ndarray, obstacles: np.ndarray, w: CostWeights, drift=None, movers=None):
     """Eq 28: sum over the horizon of the squared weight functions, and its gradient.
 
     f_s (Eq 22) keeps predicted points off the obstacles, f_z (Eq 23) penalises heading
@@ -172,11 +195,11 @@ def cost_and_gradient(rates: np.ndarray, position, psi0: float, u: float, h: flo
     (normalised by the horizon length), f_a (Eq 27/29) prices the avoidance zone each
     predicted point is in. Returns (J, dJ/dr).
     """
-    return cost_constraint_and_gradients(rates, position, psi0, u, h, goal, obstacles, w, drift)[0]
+    return cost_constraint_and_gradients(rates, position, psi0, u, h, goal, obstacles, w, drift, movers)[0]
 
 
 def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                                  goal: np.ndarray, obstacles: np.ndarray, w: CostWeights, drift=None):
+                                  goal: np.ndarray, obstacles: np.ndarray, w: CostWeights, drift=None, movers=None):
     """((J, dJ/dr), (d, dd/dr)): the cost of :func:`cost_and_gradient` and the distances of
     :func:`distance_constraint` from one rollout and one distance computation.
 
@@ -205,6 +228,9 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
         nx, ny = dx[rows, j] * inv, dy[rows, j] * inv
     else:
         d, nx, ny = np.full(n, np.inf), np.zeros(n), np.zeros(n)
+    if movers is not None and len(movers):
+        d, unit, closer = with_movers(d, np.column_stack([px, py]), movers)
+        nx, ny = np.where(closer, unit[:, 0], nx), np.where(closer, unit[:, 1], ny)
     s, ds = safety_term(d, w)
     a, da = area_term(d, w)
     scale2 = max(uh * n, 1e-6) ** 2
@@ -238,13 +264,13 @@ def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float,
 
 
 def predicted_distances(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                        obstacles: np.ndarray, drift=None) -> tuple[np.ndarray, np.ndarray]:
+                        obstacles: np.ndarray, drift=None, movers=None) -> tuple[np.ndarray, np.ndarray]:
     """For each row of `rates` (G, N): the predicted points (G, N, 2) and each one's distance
-    to the nearest obstacle point (G, N; inf with none)."""
+    to the nearest obstacle point or mover (G, N; inf with none)."""
     r = np.atleast_2d(np.asarray(rates, float))
     _, points = batch_rollout(r, position, psi0, u, h, drift)
     d, _ = nearest_distances(points.reshape(-1, 2), obstacles)
-    return points, d.reshape(r.shape)
+    return points, with_movers(d.reshape(r.shape), points, movers)[0]
 
 
 def longest_clear(distances: np.ndarray, needed: float) -> int:
@@ -260,12 +286,12 @@ def longest_clear(distances: np.ndarray, needed: float) -> int:
 
 def costs_and_clearances(rates: np.ndarray, position, psi0: float, u: float, h: float,
                          goal: np.ndarray, obstacles: np.ndarray, w: CostWeights,
-                         drift=None) -> tuple[np.ndarray, np.ndarray]:
+                         drift=None, movers=None) -> tuple[np.ndarray, np.ndarray]:
     """Eq 28's cost (as :func:`cost_and_gradient`, without the gradient) and the smallest
     predicted distance to an obstacle, for each row of `rates` (G, N) at once: (G,), (G,)."""
     r = np.atleast_2d(np.asarray(rates, float))
     n = r.shape[1]
-    points, d = predicted_distances(r, position, psi0, u, h, obstacles, drift)
+    points, d = predicted_distances(r, position, psi0, u, h, obstacles, drift, movers)
     s, _ = safety_term(d, w)
     a, _ = area_term(d, w)
     scale = max(u * h * n, 1e-6)
@@ -309,8 +335,11 @@ def escape_clearances(rates: np.ndarray, position, psi0: float, u: float, h: flo
 
 
 def distance_constraint(rates: np.ndarray, position, psi0: float, u: float, h: float,
-                        obstacles: np.ndarray, drift=None):
-    """Sec 4.3.2b: distance of each predicted point to the nearest obstacle, and d d / d r."""
+                        obstacles: np.ndarray, drift=None, movers=None):
+    """Sec 4.3.2b: distance of each predicted point to the nearest obstacle (or mover), and d d / d r."""
     ro = rollout(rates, position, psi0, u, h, drift)
     d, dgrad = nearest_distances(ro.points, obstacles)
+    if movers is not None and len(movers):
+        d, unit, closer = with_movers(d, ro.points, movers)
+        dgrad = np.where(closer[:, None], unit, dgrad)
     return d, row_jacobian(dgrad, ro, u, h)

@@ -63,6 +63,13 @@ class ProgramInput:
     first_turn_side: int = 0
     drift: np.ndarray | None = None
     """The estimated water velocity [m/s] the predicted points are carried by (None: still water)."""
+    movers: np.ndarray | None = None
+    """(T, N, 3) each tracked moving obstacle's predicted centre and radius at each step's
+    time (:mod:`prediction`; None: none)."""
+
+    @property
+    def has_obstacles(self) -> bool:
+        return bool(len(self.obstacles)) or (self.movers is not None and bool(len(self.movers)))
 
 
 @dc.dataclass(frozen=True)
@@ -103,7 +110,7 @@ def _constraint_with_autodiff(fun):
 def evaluate(rates: np.ndarray, p: ProgramInput) -> tuple[float, np.ndarray]:
     """Eq 28 at `rates`: (J, dJ/dr)."""
     return prediction.cost_and_gradient(rates, p.position, p.psi, p.speed, p.step_s, p.goal,
-                                        p.obstacles, p.weights, p.drift)
+                                        p.obstacles, p.weights, p.drift, p.movers)
 
 
 class _LastCall:
@@ -144,7 +151,7 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     lo, hi = bounds(p, n)
     guesses = [np.clip(np.asarray(g, float), lo, hi) for g in initial_guesses]
     costs, clear = prediction.costs_and_clearances(np.array(guesses), p.position, p.psi, p.speed, p.step_s,
-                                                   p.goal, p.obstacles, p.weights, p.drift)
+                                                   p.goal, p.obstacles, p.weights, p.drift, p.movers)
     ok = clear >= p.min_distance - FEASIBILITY_TOLERANCE
     k = int(np.flatnonzero(ok)[np.argmin(costs[ok])]) if ok.any() else int(np.argmax(clear))
     x0, initial_cost, start_feasible = guesses[k], float(costs[k]), bool(ok[k])
@@ -153,9 +160,9 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     r = prog.NewContinuousVariables(n, "r")
     prog.AddBoundingBoxConstraint(lo, hi, r)
     both = _LastCall(lambda v: prediction.cost_constraint_and_gradients(
-        v, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles, p.weights, p.drift))
+        v, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles, p.weights, p.drift, p.movers))
     prog.AddCost(_with_autodiff(lambda v: both(v)[0]), r)
-    if len(p.obstacles):
+    if p.has_obstacles:
         prog.AddConstraint(_constraint_with_autodiff(lambda v: both(v)[1]), np.full(n, p.min_distance),
                            np.full(n, np.inf), r)
     prog.SetInitialGuess(r, x0)
@@ -219,7 +226,8 @@ COST_TOLERANCE = 1e-9
 
 def clearance(rates: np.ndarray, p: ProgramInput) -> float:
     """Smallest distance from the predicted points at `rates` to an obstacle point."""
-    if not len(p.obstacles):
+    if not p.has_obstacles:
         return np.inf
-    d, _ = prediction.distance_constraint(rates, p.position, p.psi, p.speed, p.step_s, p.obstacles, p.drift)
+    d, _ = prediction.distance_constraint(rates, p.position, p.psi, p.speed, p.step_s, p.obstacles, p.drift,
+                                          p.movers)
     return float(d.min())

@@ -1,0 +1,152 @@
+"""PGOA's predictive program against tracked moving obstacles (issue 14, part 3): the
+time-indexed distance, its gradient, the program's constraint, the planner's use of tracks."""
+
+import numpy as np
+import pytest
+
+from pgoa_drake.immutable import frozen
+from pgoa_drake.planners.pgoa import prediction, program
+from pgoa_drake.planners.pgoa.prediction import CostWeights
+from pgoa_drake.tracking import tracker as tk
+from pgoa_drake.tracking.tracker import Track, TrackClass
+
+H, N, U = 3.0, 10, 2.0
+TIMES = H * np.arange(1, N + 1)
+
+
+def _track(position, velocity, extent=10.0, std=0.5):
+    P = np.diag([std ** 2, std ** 2, 0.01, 0.01])
+    return Track(7, frozen(np.array([*position, *velocity], float)), frozen(P), extent, 20, 10, 0.0,
+                 TrackClass.MOVING)
+
+
+def test_movers_by_hand():
+    # A track at (100, 0) moving +y at 2 m/s, extent 10 m, no uncertainty: at t = 5 s it is at (100, 10).
+    movers = tk.predicted_movers([_track((100.0, 0.0), (0.0, 2.0), std=0.0)], 0.0, np.array([5.0]), 2.0)
+    assert movers.shape == (1, 1, 3) and np.allclose(movers[0, 0], [100.0, 10.0, 10.0 + 2.0 * 0.5])
+    # Predicted distance: |p - c| - radius, and its unit vector from the centre.
+    d, unit, closer = prediction.with_movers(np.array([50.0]), np.array([[100.0, 40.0]]), movers)
+    assert d[0] == pytest.approx(30.0 - 11.0) and np.allclose(unit, [[0.0, 1.0]]) and closer[0]
+    # A static point nearer wins.
+    d, _, closer = prediction.with_movers(np.array([5.0]), np.array([[100.0, 40.0]]), movers)
+    assert d[0] == 5.0 and not closer[0]
+
+
+def test_the_moving_distance_and_its_gradient_match_finite_differences():
+    rng = np.random.default_rng(4)
+    movers = tk.predicted_movers([_track((60.0, -40.0), (0.0, 1.5)), _track((90.0, 30.0), (-1.0, -0.5))],
+                                 0.0, TIMES, 2.0)
+    obstacles = np.array([[40.0, 60.0], [45.0, 62.0]])
+    goal = np.array([200.0, 0.0])
+    w = CostWeights()
+    for _ in range(5):
+        r = rng.uniform(-0.05, 0.05, N)
+        (J, g), (d, jac) = prediction.cost_constraint_and_gradients(r, np.zeros(2), 0.0, U, H, goal, obstacles, w,
+                                                                     movers=movers)
+        eps = 1e-6
+        for j in range(N):
+            e = np.zeros(N)
+            e[j] = eps
+            (Jp, _), (dp, _) = prediction.cost_constraint_and_gradients(r + e, np.zeros(2), 0.0, U, H, goal,
+                                                                         obstacles, w, movers=movers)
+            (Jm, _), (dm, _) = prediction.cost_constraint_and_gradients(r - e, np.zeros(2), 0.0, U, H, goal,
+                                                                         obstacles, w, movers=movers)
+            assert g[j] == pytest.approx((Jp - Jm) / (2 * eps), rel=1e-4, abs=1e-6)
+            assert np.allclose(jac[:, j], (dp - dm) / (2 * eps), atol=1e-5)
+        # The batch and single-plan distances agree.
+        _, batch = prediction.predicted_distances(r[None], np.zeros(2), 0.0, U, H, obstacles, movers=movers)
+        d_ref, _ = prediction.distance_constraint(r, np.zeros(2), 0.0, U, H, obstacles, movers=movers)
+        assert np.allclose(batch[0], d) and np.allclose(d_ref, d)
+
+
+def test_the_program_keeps_each_step_clear_of_the_track_at_that_time():
+    # Straight ahead at 2 m/s along +x for 30 s; a vessel crossing from the right (+y at
+    # 1 m/s) that is at (60, 0), on the straight line, at t = 30 s, the horizon's end.
+    vessel = _track((60.0, -30.0), (0.0, 1.0), extent=5.0, std=0.3)
+    movers = tk.predicted_movers([vessel], 0.0, TIMES, 2.0)
+    straight = np.zeros(N)
+    p = program.ProgramInput(position=np.zeros(2), psi=0.0, speed=U, step_s=H, goal=np.array([120.0, 0.0]),
+                             obstacles=np.zeros((0, 2)), rate_bound=U / 25.0, weights=CostWeights(),
+                             min_distance=25.0, movers=movers)
+    assert program.clearance(straight, p) < 1.0                     # the straight plan meets it
+    # A static point where the vessel is at t = 0 would not stop the straight plan.
+    static = program.ProgramInput(**{**p.__dict__, "movers": None, "obstacles": np.array([[60.0, -30.0]])})
+    assert program.clearance(straight, static) > 10.0
+    result = program.solve(p, program.manoeuvres(N, p.rate_bound), max_iterations=50)
+    assert result.status < 2 and result.min_distance >= 25.0 - program.FEASIBILITY_TOLERANCE
+    d, _ = prediction.distance_constraint(result.rates, p.position, p.psi, U, H, p.obstacles, movers=movers)
+    assert d.min() == pytest.approx(result.min_distance)
+
+
+def test_split_returns_keeps_a_moving_tracks_returns_out_of_memory():
+    tracks = [_track((50.0, 0.0), (1.0, 0.0), extent=10.0)]
+    pts = np.array([[52.0, 3.0], [64.0, 0.0], [100.0, 0.0]])
+    static, moving = tk.split_returns(pts, tracks, margin=5.0)
+    assert moving.tolist() == [[52.0, 3.0], [64.0, 0.0]] and static.tolist() == [[100.0, 0.0]]
+    static, moving = tk.split_returns(pts, [], margin=5.0)
+    assert len(static) == 3 and not len(moving)
+
+
+# -- the planner and its system ---------------------------------------------------------------
+def _vessel_scene():
+    """An AUV at (500, 500) heading +x at 2 m/s, a 30 m hull 66 m ahead and 30 m to starboard
+    crossing to port at 2 m/s, the target 400 m ahead; its scan and a MOVING track of it."""
+    from pgoa_drake.experiments.scenario import Scenario, StartConfig, Waypoint
+    from pgoa_drake.perception.perception import perceive
+    from pgoa_drake.sensing import sonar
+    from pgoa_drake.world.moving import ConstantVelocity, MovingBody
+    from pgoa_drake.world.obstacles import World
+
+    scenario = Scenario(start=StartConfig(position=[500.0, 500.0], psi_deg=0.0),
+                        mission=[Waypoint([900.0, 500.0])])
+    body = MovingBody([[-15, -4], [12, -4], [15, 0], [12, 4], [-15, 4]],
+                      ConstantVelocity([570.0, 470.0], heading_deg=90.0, speed=2.0))
+    pose = np.array([500.0, 500.0, 0.0, 2.0])
+    ranges = sonar.scan(World([], moving=(body,)), pose, scenario.sonar, sonar.beam_offsets(scenario.sonar))
+    perception = perceive(ranges, pose[:3], scenario.sonar, scenario.perception)
+    track = Track(3, frozen(np.array([566.0, 470.0, 0.0, 2.0])), frozen(np.diag([1.0, 1.0, 0.04, 0.04])), 15.0,
+                  30, 10, 0.0, TrackClass.MOVING)
+    return scenario, pose, perception, tk.TrackerState((track,), 4, 0.0)
+
+
+def test_a_moving_tracks_returns_stay_out_of_the_memory_and_its_prediction_shapes_the_plan():
+    from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
+
+    scenario, pose, perception, tracks = _vessel_scene()
+    assert perception.n_obstacles >= 1
+    vessel_then = {}
+    for use_tracks in (True, False):
+        planner = PgoaPlanner(PgoaPlannerConfig(use_tracks=use_tracks), scenario)
+        result = planner.plan(0.0, pose, perception, np.array([900.0, 500.0]), planner.initial_memory(),
+                              tracks=tracks)
+        remembered = result.memory.obstacles.points
+        wake = (np.hypot(*(remembered - [566.0, 470.0]).T) < 20.0).any() if len(remembered) else False
+        assert wake != use_tracks                    # with tracks, no wake of the vessel in the memory
+        times = planner.config.step_s * np.arange(1, len(result.predicted) + 1)
+        movers = tk.predicted_movers(tk.moving(tracks), tracks.t, times, 0.0)
+        d, _, _ = prediction.with_movers(np.full(len(times), np.inf), result.predicted, movers)
+        vessel_then[use_tracks] = (d.min(), result.predicted[3, 1] - pose[1])
+    # Treated as static, the vessel is passed on the port side, ahead of where it is going;
+    # predicted, on the starboard side, behind it, and further from where it will be.
+    assert vessel_then[False][1] > 0.0 > vessel_then[True][1]
+    assert vessel_then[True][0] > vessel_then[False][0] + 10.0
+
+
+def test_the_planner_system_hands_the_tracks_to_a_planner_that_sees_them():
+    from pgoa_drake.planners.direct import DirectPlanner, DirectPlannerConfig
+    from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
+    from pgoa_drake.systems.planner_system import PlannerSystem
+
+    scenario, pose, perception, tracks = _vessel_scene()
+    system = PlannerSystem(PgoaPlanner(PgoaPlannerConfig(), scenario), 2.0, tracks=True)
+    ctx = system.CreateDefaultContext()
+    system.GetInputPort("state").FixValue(ctx, pose)
+    system.GetInputPort("perception").FixValue(ctx, perception)
+    system.GetInputPort("target").FixValue(ctx, np.array([900.0, 500.0]))
+    system.GetInputPort("nearest_return").FixValue(ctx, np.array([perception.nearest_distance]))
+    system.GetInputPort("tracks").FixValue(ctx, tracks)
+    system.CalcForcedUnrestrictedUpdate(ctx, ctx.get_mutable_state())
+    memory = system.plan_state(ctx).memory
+    assert not (np.hypot(*(memory.obstacles.points - [566.0, 470.0]).T) < 20.0).any()
+    # The blind direct planner gets no tracks port.
+    assert not PlannerSystem(DirectPlanner(DirectPlannerConfig(), scenario), 2.0, tracks=True).HasInputPort("tracks")
