@@ -62,6 +62,37 @@ def test_the_replay_holds_the_episode_and_its_page_is_self_contained(short_episo
     assert not re.findall(r'<(?:script|link|img)[^>]+(?:src|href)\s*=\s*["\']?https?:', html, re.I)
 
 
+def test_the_replay_moves_each_vessel_with_its_logged_pose():
+    from pydrake.geometry import Meshcat
+
+    from pgoa_drake.experiments.families import generate
+
+    class Spy:
+        """A Meshcat that records the transforms it is given."""
+
+        def __init__(self, meshcat):
+            self.meshcat, self.moves = meshcat, {}
+
+        def __getattr__(self, name):
+            return getattr(self.meshcat, name)
+
+        def SetTransform(self, path, X, *when):
+            self.moves.setdefault(path, []).append((when[0] if when else None, X.translation()[:2].copy()))
+            return self.meshcat.SetTransform(path, X, *when)
+
+    episode = run_episode(generate("vessel_head_on", 1), duration=60.0)
+    spy = Spy(Meshcat())
+    replay.animate(episode, spy, frame_s=5.0)
+    assert spy.HasPath("/pgoa/moving/0") and not spy.HasPath("/pgoa/moving/1")
+    moves = spy.moves["/pgoa/moving/0"]
+    t, poses = episode.log["t"], episode.log["moving_obstacles"]
+    assert len(moves) > 10
+    for when, xy in moves:   # each keyframe puts the vessel where the log has it then
+        assert np.allclose(xy, poses[int(np.argmin(np.abs(t - when))), :2], atol=1e-6)
+    assert np.hypot(*(moves[-1][1] - moves[0][1])) == pytest.approx(
+        60.0 * episode.scenario.moving_obstacles[0].motion.speed, rel=0.01)
+
+
 def test_write_html_returns_the_pages_size(short_episode):
     out = io.StringIO()
     assert replay.write_html(short_episode, out, frame_s=5.0) == len(out.getvalue()) > 0

@@ -2,7 +2,8 @@
 
 :func:`animate` puts an :class:`~pgoa_drake.experiments.simulation.Episode` on a Meshcat
 (one of ``pydrake.geometry.StartMeshcat()`` in a notebook, or a headless one) as a
-recording: obstacles as extruded polygons, the mission's targets, the AUV's hull (true size,
+recording: obstacles as extruded polygons (moving ones moved with their logged poses), the
+mission's targets, the AUV's hull (true size,
 with a marker of R_turn length so that it can be found on a 2 km map) and its sonar fan, the
 returns of each ping, the obstacle points remembered so far, the planner's predicted
 trajectory and guidance point at each replan, and the path so far. :func:`write_html`
@@ -140,6 +141,9 @@ def animate(episode, meshcat, *, frame_s: float = FRAME_S, speed: float = 1.0) -
     for i, polygon in enumerate(episode.world.polygons):
         verts, faces = prism(polygon, OBSTACLE_HEIGHT)
         meshcat.SetTriangleMesh(f"{ROOT}/obstacles/{i}", verts, faces, _rgba(0.55, 0.55, 0.6))
+    for i, body in enumerate(episode.world.moving):   # in its own frame, moved with its logged pose
+        verts, faces = prism(body.polygon, OBSTACLE_HEIGHT)
+        meshcat.SetTriangleMesh(f"{ROOT}/moving/{i}", verts, faces, _rgba(0.6, 0.35, 0.15))
     for i, wp in enumerate(sc.mission):
         meshcat.SetObject(f"{ROOT}/targets/{i}", Cylinder(wp.radius, 1.0), _rgba(0.85, 0.1, 0.1, 0.8))
         meshcat.SetTransform(f"{ROOT}/targets/{i}", RigidTransform([*wp.position, 0.5]))
@@ -161,9 +165,13 @@ def animate(episode, meshcat, *, frame_s: float = FRAME_S, speed: float = 1.0) -
     pred = log.get("predicted_path", np.zeros((0, 0)))
     meshcat.StartRecording(frames_per_second=FPS, set_visualizations_while_recording=False)
     stride = max(1, int(round(KEYFRAME_S / auv.dt)))
-    for k in [*range(0, len(t), stride), len(t) - 1]:   # the vehicle and the guidance point
+    vessels = log["moving_obstacles"].reshape(len(t), -1, 3) if episode.world.moving else np.zeros((len(t), 0, 3))
+    for k in [*range(0, len(t), stride), len(t) - 1]:   # the vehicle, the vessels and the guidance point
         x, y, psi = state[k, :3]
         meshcat.SetTransform(f"{ROOT}/auv", RigidTransform(RollPitchYaw(0.0, 0.0, psi), [x, y, 2.0]), t[k] / speed)
+        for i, (vx, vy, vpsi) in enumerate(vessels[k]):
+            meshcat.SetTransform(f"{ROOT}/moving/{i}", RigidTransform(RollPitchYaw(0.0, 0.0, vpsi), [vx, vy, 0.0]),
+                                 t[k] / speed)
         meshcat.SetTransform(f"{ROOT}/guidance", RigidTransform([guidance.px[k], guidance.py[k], 3.0]),
                              t[k] / speed)
     memory_from = path_from = 0
