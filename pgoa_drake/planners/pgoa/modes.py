@@ -42,9 +42,13 @@ class Mode(enum.IntEnum):
     ROUTE = 7
     """Beyond the paper (the ``route`` trap strategy): the remembered map blocks the way and
     the rules' point is off the route over it: the route's farthest visible point."""
+    GIVE_WAY = 8
+    """Beyond the paper (``colreg``, off by default): a tracked vessel met head-on or crossing
+    from starboard is predicted near the way: pass it on the COLREG side, to starboard of
+    it head-on, astern of it crossing (:mod:`pgoa_drake.planners.pgoa.colreg`)."""
 
 
-LOCAL_MODES = (Mode.CRUISE, Mode.APPROACH, Mode.AVOID, Mode.GAP, Mode.DETOUR, Mode.ROUTE)
+LOCAL_MODES = (Mode.CRUISE, Mode.APPROACH, Mode.AVOID, Mode.GAP, Mode.DETOUR, Mode.ROUTE, Mode.GIVE_WAY)
 """The modes chosen afresh at every replan (no trap state)."""
 TRAP_MODES = (Mode.FOLLOW_WALL, Mode.BACKTRACK)
 """The modes of the paper's trap handling (Sec 4.5.2), kept until their exit condition."""
@@ -116,6 +120,9 @@ class Observation:
     route_clearance: float = float("inf")
     """The route's least clearance from the remembered returns within the horizon's reach
     (its passage) [m]; inf with no route."""
+    give_way_point: np.ndarray | None = None
+    """With ``colreg``: the COLREG side's point of the nearest tracked vessel met head-on or
+    crossing from starboard and predicted near the way; None otherwise."""
 
 
 def starts_backtrack(mode: Mode, obs: Observation) -> bool:
@@ -160,6 +167,8 @@ def next_mode(mode: Mode, obs: Observation, strategy: str = PAPER) -> Mode:
     blocked, follow the wall (Sec 4.5.2); else the local choice (a stall counts only outside
     a trap: leaving one restarts the progress clock).
     """
+    if obs.give_way_point is not None:   # a vessel to give way to comes before the map's traps
+        return Mode.GIVE_WAY
     kept = trap_mode(mode, obs, strategy)
     if kept is not None:
         return kept

@@ -32,7 +32,7 @@ from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cel
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.common import PlannerContext, predicted_drift, scan_points
 from pgoa_drake.tracking import tracker
-from pgoa_drake.planners.pgoa import modes, prediction, program, rules
+from pgoa_drake.planners.pgoa import colreg, modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
@@ -183,6 +183,18 @@ class PgoaPlannerConfig:
     deviations of its predicted position."""
     track_margin: float = 5.0
     """A return within a moving track's extent plus this of its centre is the track's [m]."""
+    colreg: bool = False
+    """Pass tracked vessels on the COLREG side (Rules 13-15; issue 14, beyond the paper): to
+    starboard of one met head-on, astern of one crossing from starboard (the GIVE_WAY mode).
+    Off: the side is chosen as for a static obstacle."""
+    colreg_head_on_deg: float = 22.5
+    """A vessel within this of dead ahead on a course within this of the reciprocal is met
+    head-on [deg]."""
+    colreg_offset: float = 20.0
+    """The give-way point is the vessel's extent plus D_s plus this from it [m]."""
+    colreg_course_std: float = 0.25
+    """A track's course counts as known once its velocity's standard deviation is below this
+    fraction of its speed."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
@@ -223,6 +235,8 @@ class PgoaPlannerConfig:
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
         "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
         "use_tracks": lim.Flag(), "track_sigma": lim.at_least(0.0, 10.0), "track_margin": lim.MARGIN,
+        "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
+        "colreg_course_std": lim.positive(10.0),
         "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
@@ -276,6 +290,8 @@ class Scene:
     movers: np.ndarray | None = None
     """(T, N, 3) the moving tracks' predicted centres and radii at the horizon's steps
     (:func:`pgoa_drake.tracking.tracker.predicted_movers`); None without any."""
+    tracks: tuple = ()
+    """The MOVING tracks `movers` predicts, in its order."""
 
     @property
     def pos(self) -> np.ndarray:
@@ -305,7 +321,7 @@ class PgoaPlanner:
                                    safety_margin=c.safety_margin, l_s=p.l_s, l_d=p.l_d, mu=p.mu)
         self._guide = {Mode.CRUISE: self._cruise, Mode.APPROACH: self._approach, Mode.AVOID: self._avoid,
                        Mode.GAP: self._gap, Mode.DETOUR: self._detour, Mode.FOLLOW_WALL: self._follow_wall,
-                       Mode.BACKTRACK: self._backtrack, Mode.ROUTE: self._route}
+                       Mode.BACKTRACK: self._backtrack, Mode.ROUTE: self._route, Mode.GIVE_WAY: self._give_way}
 
     def initial_memory(self) -> PgoaMemory:
         c = self.config
@@ -341,7 +357,8 @@ class PgoaPlanner:
             times = t + c.step_s * np.arange(1, c.horizon_steps + 1)
             predicted = tracker.predicted_movers(movers, tracks.t, times, c.track_sigma)
         scene = self.scene(t, np.array([pos[0], pos[1], psi]), target,
-                           np.concatenate([self._relevant_points(obstacles, pos, u), now]), perception, predicted)
+                           np.concatenate([self._relevant_points(obstacles, pos, u), now]), perception, predicted,
+                           movers)
         mem = dc.replace(mem, nearest_at_plan=scene.nearest)
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
@@ -355,24 +372,47 @@ class PgoaPlanner:
         return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers),
                           mode=int(mode))
 
-    def _vessel_close(self, scene: Scene) -> bool:
-        """Whether a moving track's predicted position comes within D_s + safety_margin of
-        the straight way to the target at cruise speed, step for step, over the horizon."""
+    def _vessels_close(self, scene: Scene) -> np.ndarray:
+        """(M,) bool: which moving tracks' predicted positions come within D_s + safety_margin
+        of the straight way to the target at cruise speed, step for step, over the horizon."""
         if scene.movers is None:
-            return False
+            return np.zeros(0, bool)
         c = self.config
         along = rules.unit(scene.pose[2] + scene.target_bearing)
         ahead = np.minimum(self.auv.cruise_speed * c.step_s * np.arange(1, c.horizon_steps + 1), scene.distance)
         points = scene.pos + ahead[:, None] * along
-        d, _, _ = prediction.with_movers(np.full(len(points), np.inf), points, scene.movers)
-        return bool(d.min() < self.auv.safety_distance + c.safety_margin)
+        gap = np.hypot(*(points[None, :, :] - scene.movers[:, :, :2]).transpose(2, 0, 1)) - scene.movers[:, :, 2]
+        return gap.min(axis=1) < self.auv.safety_distance + c.safety_margin
+
+    def _give_way_point(self, scene: Scene, close: np.ndarray) -> np.ndarray | None:
+        """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or
+        crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`)."""
+        c = self.config
+        if not c.colreg or not close.any():
+            return None
+        best = None
+        for tr in (tr for tr, near in zip(scene.tracks, close) if near):
+            # A course not yet known (a young track's velocity can point anywhere) gives no side.
+            if math.sqrt(max(tr.P[2, 2], tr.P[3, 3])) > c.colreg_course_std * float(np.hypot(*tr.velocity)):
+                continue
+            kind = colreg.encounter_of(scene.pose, tr.position, tr.velocity, c.colreg_head_on_deg)
+            point = colreg.give_way_point(scene.pose, tr.position, tr.velocity, kind,
+                                          tr.extent + self.auv.safety_distance + c.colreg_offset)
+            d = float(np.hypot(*(tr.position - scene.pos)))
+            if point is not None and (best is None or d < best[0]):
+                best = (d, point)
+        return None if best is None else best[1]
+
+    def _give_way(self, scene: Scene, obs: Observation, mem: PgoaMemory):
+        """COLREG: steer for the give-way point; the program keeps the predicted distances."""
+        return Decision(EnvironmentType.SIMPLE, obs.give_way_point, 0), mem
 
     @staticmethod
-    def scene(t, pose, target, near, perception, movers=None) -> Scene:
+    def scene(t, pose, target, near, perception, movers=None, tracks=()) -> Scene:
         """A replan's inputs; `near` are the remembered points that matter (world frame)."""
         pose, target = np.asarray(pose, float), np.asarray(target, float)
         return Scene(t, pose, target, np.asarray(near, float).reshape(-1, 2), perception,
-                     rules.bearing_of(target, pose), float(np.hypot(*(target - pose[:2]))), movers)
+                     rules.bearing_of(target, pose), float(np.hypot(*(target - pose[:2]))), movers, tuple(tracks))
 
     def guide(self, mode: Mode, scene: Scene, obs: Observation, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
         """The guidance point of `mode` (its held point if it still holds), and the memory in that mode."""
@@ -421,6 +461,7 @@ class PgoaPlanner:
         if mem.route_map is not None:   # the remembered map may block the way beyond clear_length
             blocked = blocked or mem.route_map.segment_blocked(pos, scene.target)
         nearest = scene.nearest
+        close = self._vessels_close(scene)
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
             nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
@@ -429,7 +470,7 @@ class PgoaPlanner:
         obs = dict(new_target=new_target, had_target=had_target, blocked=blocked,
                    blocked_near=rules.path_blocked(near, pos, scene.target, width, self.perception_config.l_s),
                    close=nearest < a.safety_distance + c.safety_margin, turn_room=turn_room,
-                   vessel_close=self._vessel_close(scene),
+                   vessel_close=bool(close.any()),
                    aligned=abs(scene.target_bearing) <= math.radians(c.exit_tolerance_deg),
                    hemmed=rules.blocked_bearing_fraction(near, pos, c.hemmed_radius, c.direction_bins)
                    >= c.hemmed_fraction,
@@ -441,7 +482,8 @@ class PgoaPlanner:
         in_zone = [o for o in scene.perception.obstacles if o.nearest.distance <= self.perception_config.l_s]
         obs = Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
-                          n_in_zone=len(in_zone), gap=self._choose_gap(scene))
+                          n_in_zone=len(in_zone), gap=self._choose_gap(scene),
+                          give_way_point=self._give_way_point(scene, close))
         if mem.route_map is None or not blocked:
             return obs
         found = self._route_point(scene, mem.route_map, nearest)

@@ -1,0 +1,70 @@
+"""The COLREG side preference (issue 14, beyond the paper; ``PgoaPlannerConfig.colreg``).
+
+The International Regulations for Preventing Collisions at Sea (COLREG) say who keeps clear
+and on which side: in a head-on situation both vessels turn to starboard and pass port to
+port (Rule 14); a vessel that has another crossing from its starboard side keeps out of
+its way, and avoids crossing ahead of it (Rule 15), so it passes astern; the overtaking
+vessel keeps clear (Rule 13). :func:`encounter_of` tells the situation from the tracked
+vessel's bearing and course; :func:`give_way_point` is the guidance point that passes on
+the rule's side: to starboard of a vessel met head-on, astern of one crossing from
+starboard. A vessel crossing from port, or one the AUV overtakes, gets no point: the
+ordinary avoidance handles it. Pure numpy; no Drake.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+import numpy as np
+
+from pgoa_drake.vehicle.kinematics import wrap_angle
+
+ABAFT_BEAM_DEG = 112.5
+"""Rule 13: a vessel more than 22.5 deg abaft the beam is overtaking, not crossing."""
+
+
+class Encounter(enum.IntEnum):
+    """The COLREG situation with one tracked vessel, seen from the AUV."""
+
+    NONE = 0
+    """Astern, or not a situation the rules here give a side for."""
+    HEAD_ON = 1
+    """Rule 14: nearly ahead on a nearly reciprocal course: turn to starboard."""
+    CROSSING_STARBOARD = 2
+    """Rule 15: crossing from the starboard side: give way, pass astern of it."""
+    CROSSING_PORT = 3
+    """Rule 15 the other way: the AUV stands on (no side preference)."""
+    OVERTAKING = 4
+    """Rule 13: the AUV comes up on a vessel ahead on a similar course and keeps clear."""
+
+
+def encounter_of(pose, position, velocity, head_on_deg: float) -> Encounter:
+    """The situation with a vessel at `position` moving at `velocity` (2,) [m/s], for the AUV
+    at `pose` (x, y, psi). Head-on: within `head_on_deg` of dead ahead, on a course within
+    `head_on_deg` of the reciprocal."""
+    bearing = wrap_angle(math.atan2(position[1] - pose[1], position[0] - pose[0]) - pose[2])
+    if float(np.hypot(*velocity)) <= 0.0:
+        return Encounter.NONE
+    course = wrap_angle(math.atan2(velocity[1], velocity[0]) - pose[2])
+    limit = math.radians(head_on_deg)
+    if abs(bearing) <= limit and abs(wrap_angle(course - math.pi)) <= limit:
+        return Encounter.HEAD_ON
+    if abs(bearing) > math.radians(ABAFT_BEAM_DEG):
+        return Encounter.NONE
+    if abs(course) <= math.radians(180.0 - ABAFT_BEAM_DEG) and abs(bearing) <= math.radians(180.0 - ABAFT_BEAM_DEG):
+        return Encounter.OVERTAKING
+    return Encounter.CROSSING_STARBOARD if bearing < 0.0 else Encounter.CROSSING_PORT
+
+
+def give_way_point(pose, position, velocity, encounter: Encounter, offset: float) -> np.ndarray | None:
+    """The point `offset` [m] from the vessel on the rule's side: to the AUV's starboard of a
+    vessel met head-on, astern of one crossing from starboard; None for the other situations."""
+    p = np.asarray(position, float)
+    if encounter == Encounter.HEAD_ON:
+        starboard = np.array([math.sin(pose[2]), -math.cos(pose[2])])
+        return p + offset * starboard
+    if encounter == Encounter.CROSSING_STARBOARD:
+        v = np.asarray(velocity, float)
+        return p - offset * v / float(np.hypot(*v))
+    return None

@@ -1,0 +1,47 @@
+"""The COLREG side preference (issue 14): the situation from a hand-made track, the point on
+the rule's side, and the GIVE_WAY transition."""
+
+import dataclasses as dc
+import math
+
+import numpy as np
+import pytest
+
+from pgoa_drake.planners.pgoa.colreg import Encounter, encounter_of, give_way_point
+from pgoa_drake.planners.pgoa.modes import Mode, next_mode
+
+POSE = np.array([0.0, 0.0, math.pi / 2])    # at the origin heading north
+
+
+@pytest.mark.parametrize("position, velocity, expected", [
+    ((0.0, 60.0), (0.0, -2.0), Encounter.HEAD_ON),                  # dead ahead, reciprocal course
+    ((10.0, 60.0), (-0.3, -2.0), Encounter.HEAD_ON),                # nearly so
+    ((60.0, 40.0), (-2.0, 0.0), Encounter.CROSSING_STARBOARD),      # from the right, heading west
+    ((-60.0, 40.0), (2.0, 0.0), Encounter.CROSSING_PORT),           # from the left, heading east
+    ((0.0, 60.0), (0.0, 1.0), Encounter.OVERTAKING),                # ahead on the same course
+    ((0.0, -60.0), (0.0, 4.0), Encounter.NONE),                     # astern
+    ((60.0, 40.0), (0.0, 0.0), Encounter.NONE),                     # not moving
+])
+def test_encounter_of_hand_made_tracks(position, velocity, expected):
+    assert encounter_of(POSE, np.array(position), np.array(velocity), 22.5) == expected
+
+
+def test_give_way_points_are_on_the_rules_side():
+    # Head-on: to the AUV's starboard (east) of the vessel.
+    assert np.allclose(give_way_point(POSE, np.array([0.0, 60.0]), np.array([0.0, -2.0]), Encounter.HEAD_ON, 50.0),
+                       [50.0, 60.0])
+    # Crossing from starboard, heading west: astern of it, to its east.
+    assert np.allclose(give_way_point(POSE, np.array([60.0, 40.0]), np.array([-2.0, 0.0]),
+                                      Encounter.CROSSING_STARBOARD, 50.0), [110.0, 40.0])
+    for kind in (Encounter.CROSSING_PORT, Encounter.OVERTAKING, Encounter.NONE):
+        assert give_way_point(POSE, np.array([0.0, 60.0]), np.array([1.0, 0.0]), kind, 50.0) is None
+
+
+def test_a_give_way_point_takes_the_give_way_mode_before_anything_else():
+    import test_pgoa_modes as tm
+
+    obs = dc.replace(tm.CLEAR, give_way_point=np.array([10.0, 20.0]))
+    for strategy in ("route", "paper"):
+        assert next_mode(Mode.CRUISE, obs, strategy) == Mode.GIVE_WAY
+        assert next_mode(Mode.FOLLOW_WALL, dc.replace(obs, blocked=True, hemmed=True), strategy) == Mode.GIVE_WAY
+        assert next_mode(Mode.GIVE_WAY, tm.CLEAR, strategy) == Mode.CRUISE      # gone: back to the local choice
