@@ -143,12 +143,16 @@ def in_free_space(points: np.ndarray, ping: Ping, offsets: np.ndarray, max_range
     return inside & (rho + margin < reach) & (rho + margin < max_range)
 
 
-def _lagged(times: np.ndarray, t: float, lag: float) -> int | None:
-    """Index of the time nearest t - lag, if within half the lag of it."""
+def _lagged(times: np.ndarray, t: float, lags) -> list[int]:
+    """Indices of the times nearest t - lag for each of `lags`, each if within half its lag
+    (sorted, without repeats)."""
     if not len(times):
-        return None
-    k = int(np.argmin(np.abs(times - (t - lag))))
-    return k if abs(times[k] - (t - lag)) <= 0.5 * lag else None
+        return []
+    lags = np.asarray(lags, float)
+    gap = np.abs(times[None, :] - (t - lags)[:, None])        # (L, S)
+    k = np.argmin(gap, axis=1)
+    ok = gap[np.arange(len(lags)), k] <= 0.5 * lags
+    return sorted(set(k[ok].tolist()))
 
 
 def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: float, offsets, max_range: float,
@@ -166,7 +170,7 @@ def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: flo
     every = np.concatenate(points)
     free = np.zeros(len(every), bool)
     ping_times = np.array([p.t for p in pings])
-    for k in {_lagged(ping_times, t, lag) for lag in config.free_lags_s} - {None}:
+    for k in _lagged(ping_times, t, config.free_lags_s):
         free |= in_free_space(every, pings[k], offsets, max_range, config.free_margin)
     counts = np.add.reduceat(free.astype(int), starts) if len(every) else counts
     if ping is not None:
@@ -174,7 +178,7 @@ def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: flo
         for v, (seen, _) in enumerate(views):
             if seen:
                 times = np.array([e[0] for e in seen])
-                for k in sorted({_lagged(times, t, lag) for lag in config.free_lags_s} - {None}):
+                for k in _lagged(times, t, config.free_lags_s):
                     old.append(seen[k][1])
                     owner.append(v)
         if old:
