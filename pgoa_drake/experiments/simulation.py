@@ -274,13 +274,13 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     wall_s = time.perf_counter() - wall_start
     diag = log_view(PlannerDiagnostics, log, "planner_diagnostics")
     plan_ms = metrics.replan_times_ms(diag.replans, diag.plan_ms)
-    clearance = built.world.clearance(log["state"][:, :2], log["t"])
+    clearance, per_moving = built.world.clearances(log["state"][:, :2], log["t"])
     result = metrics.episode_metrics(log["t"], log["state"], clearance, plan_ms, outcome=outcome,
                                      safety_distance=resolved.auv.safety_distance, wall_s=wall_s)
     encounters = []
     if built.world.moving:
         log["moving_obstacles"] = np.hstack([b.poses(log["t"]) for b in built.world.moving])
-        encounters = metrics.encounters(log["t"], built.world.moving_clearance(log["state"][:, :2], log["t"]))
+        encounters = metrics.encounters(log["t"], per_moving)
         result.update(metrics.moving_summary(encounters, resolved.auv.safety_distance))
     # The known-map oracle (docs/design.md sec 4): oracle_length_m, path_length_ratio, and
     # oracle_error (None, or why the oracle is undefined, e.g. a start within D_s).

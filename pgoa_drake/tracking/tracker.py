@@ -43,6 +43,7 @@ import numpy as np
 
 from pgoa_drake.config import TrackerConfig
 from pgoa_drake.immutable import Immutable, frozen
+from pgoa_drake.perception.boundary import local_bearings
 
 
 class TrackClass(enum.IntEnum):
@@ -67,8 +68,6 @@ class Detection(Immutable):
     clipped: bool
     """Cut by the fan's edge or the sonar's range: its centroid and extent may move with
     the view, not with the obstacle."""
-    index: int = -1
-    """The obstacle's index in its Perception (-1: none)."""
     points: np.ndarray | None = None
     """Its returns' world points (m, 2), read-only (None: no free-space test)."""
 
@@ -115,9 +114,6 @@ class TrackerState(Immutable):
     tracks: tuple[Track, ...] = ()
     next_id: int = 0
     t: float = -math.inf
-    matched: tuple[int, ...] = ()
-    """For each detection of the last step, the id of the track it updated or started
-    (-1: none)."""
     pings: tuple[Ping, ...] = ()
     """The pings of the last max(free_lags_s) seconds, oldest first."""
 
@@ -133,7 +129,7 @@ def in_free_space(points: np.ndarray, ping: Ping, offsets: np.ndarray, max_range
     more than `margin` inside the sonar's range)."""
     d = np.asarray(points, float) - ping.pose[:2]
     rho = np.hypot(d[:, 0], d[:, 1])
-    bearing = (np.arctan2(d[:, 1], d[:, 0]) - ping.pose[2] + math.pi) % (2.0 * math.pi) - math.pi
+    bearing = local_bearings(points, ping.pose)
     n = len(offsets)
     k = (offsets[0] - bearing) / (offsets[0] - offsets[-1]) * (n - 1)   # fractional beam, 0 = leftmost
     lo = np.floor(k).astype(int)
@@ -189,7 +185,7 @@ def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: flo
 
 
 def detection_of(points: np.ndarray, first_beam: int, last_beam: int, ranges: np.ndarray, n_beams: int,
-                 max_range: float, config: TrackerConfig, index: int = -1) -> Detection:
+                 max_range: float, config: TrackerConfig) -> Detection:
     """A :class:`Detection` from one obstacle's world `points` (m, 2) in beam order, its beams
     and their `ranges`. Its centre is the midpoint of its first and last returns: the
     middle of the face the sonar sees, which moves with the obstacle wherever it is in the
@@ -199,7 +195,7 @@ def detection_of(points: np.ndarray, first_beam: int, last_beam: int, ranges: np
     extent = float(np.hypot(*(pts - centre).T).max())
     clipped = (first_beam < config.edge_beams or last_beam > n_beams - 1 - config.edge_beams
                or bool((np.asarray(ranges) > config.range_fraction * max_range).any()))
-    return Detection(frozen(centre), extent, bool(clipped), index, frozen(pts))
+    return Detection(frozen(centre), extent, bool(clipped), frozen(pts))
 
 
 def _groups(obstacles, merge_distance: float) -> list[list[int]]:
@@ -219,13 +215,13 @@ def _groups(obstacles, merge_distance: float) -> list[list[int]]:
 
 def detections(perception, n_beams: int, max_range: float, config: TrackerConfig) -> list[Detection]:
     """The detections of one :class:`~pgoa_drake.perception.perception.Perception`: its
-    obstacles, neighbours within ``merge_distance`` joined (``index``: the first's)."""
+    obstacles, neighbours within ``merge_distance`` joined."""
     obs = perception.obstacles
     out = []
     for group in _groups(obs, config.merge_distance):
         parts = [obs[i] for i in group]
         out.append(detection_of(np.concatenate([o.points for o in parts]), parts[0].first_beam, parts[-1].last_beam,
-                                np.concatenate([o.ranges for o in parts]), n_beams, max_range, config, group[0]))
+                                np.concatenate([o.ranges for o in parts]), n_beams, max_range, config))
     return out
 
 
@@ -309,8 +305,9 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     """The tracks after the detections `found` of a ping at time `t` [s]. With the `ping`
     itself (:func:`ping_of`) and the beams' `offsets`, it is kept for the free-space test
     of later pings; without, moving and static are told by the filter's velocity alone."""
-    model = transition(max(0.0, t - state.t), config.accel_std) if state.tracks else None
-    predicted = [(tr, *predict(tr.x, tr.P, 0.0, 0.0, model)) for tr in state.tracks]
+    dt = max(0.0, t - state.t)
+    model = transition(dt, config.accel_std) if state.tracks else None   # the same for every track
+    predicted = [(tr, *predict(tr.x, tr.P, dt, config.accel_std, model)) for tr in state.tracks]
     # Gated pairs, nearest first (squared Mahalanobis distance).
     pairs = []
     if predicted and found:
@@ -335,7 +332,7 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     order = sorted(voting)
     moved = dict(zip(order, _free_counts([(predicted[i][0].seen, found[voting[i]]) for i in order], state.pings,
                                          ping, t, offsets, max_range, config)))
-    tracks, matched = [], [-1] * len(found)
+    tracks = []
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
         if j is None:
@@ -359,7 +356,6 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
         hits = tr.hits + 1
         tracks.append(Track(tr.id, frozen(x), frozen(P), extent, hits, votes, t,
                             _classify(votes, hits, extent, tr.cls, config), seen))
-        matched[j] = tr.id
     next_id = state.next_id
     for j, d in enumerate(found):
         if j in track_of:
@@ -368,7 +364,6 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
         tracks.append(Track(next_id, frozen(np.array([*d.centre, 0.0, 0.0])), frozen(P), d.extent, 1, 0, t,
                             _classify(0, 1, d.extent, TrackClass.TENTATIVE, config),
                             () if d.points is None else ((t, d.points),)))
-        matched[j] = next_id
         next_id += 1
     pings = state.pings
     if ping is not None:   # oldest first: drop from the front what no lag can pick
@@ -377,7 +372,7 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
         while k < len(pings) and pings[k].t < horizon:
             k += 1
         pings = pings[k:] + (ping,)
-    return TrackerState(tuple(tracks), next_id, t, tuple(matched), pings)
+    return TrackerState(tuple(tracks), next_id, t, pings)
 
 
 TRACK_FIELDS = ("id", "cls", "x", "y", "vx", "vy", "pxx", "pxy", "pyy", "pvxvx", "pvxvy", "pvyvy", "extent")

@@ -52,10 +52,6 @@ class ConstantVelocity:
         return np.column_stack([self.position[0] + s * math.cos(h), self.position[1] + s * math.sin(h),
                                 np.full(len(t), h)])
 
-    @property
-    def top_speed(self) -> float:
-        return float(self.speed)
-
 
 @dc.dataclass
 class ConstantTurn:
@@ -82,10 +78,6 @@ class ConstantTurn:
         r = self.speed / w
         return np.column_stack([self.position[0] + r * (np.sin(h) - math.sin(h0)),
                                 self.position[1] - r * (np.cos(h) - math.cos(h0)), h])
-
-    @property
-    def top_speed(self) -> float:
-        return float(self.speed)
 
 
 @dc.dataclass
@@ -120,10 +112,6 @@ class WaypointPath:
         origin = p[:-1][keep]
         xy = origin[k] + ((s - starts[k]) / length[k])[:, None] * leg[k]
         return np.column_stack([xy, np.arctan2(leg[k, 1], leg[k, 0])])
-
-    @property
-    def top_speed(self) -> float:
-        return float(self.speed)
 
 
 Motion = Union[ConstantVelocity, ConstantTurn, WaypointPath]
@@ -173,7 +161,7 @@ class MovingBody:
         self.edge_vec = xy[1:] - xy[:-1]
         self.radius = float(np.hypot(*xy.T).max())
         """The farthest vertex from the body's origin [m]."""
-        self.top_speed = motion.top_speed
+        self.top_speed = float(motion.speed)   # every motion keeps one speed
 
     @staticmethod
     def of(spec: MovingObstacle) -> "MovingBody":

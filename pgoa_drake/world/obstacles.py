@@ -84,23 +84,23 @@ class World:
     def clearance(self, points: np.ndarray, t=None) -> np.ndarray:
         """Distance from each point (N, 2) to the nearest obstacle; 0 inside one; inf if
         none. With moving obstacles, `t` is each point's time (N,) or one time [s]."""
+        return self.clearances(points, t)[0]
+
+    def clearances(self, points: np.ndarray, t=None) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`clearance` (N,), the distance to each moving obstacle (N, M)): both from
+        one distance computation per moving obstacle."""
         pts = np.atleast_2d(np.asarray(points, dtype=float))
         out = np.full(len(pts), np.inf)
         if self._tree is not None:
             geoms = shapely.points(pts)
             idx, dist = self._tree.query_nearest(geoms, return_distance=True, all_matches=False)
             out[idx[0]] = dist
-        if self.moving:
-            if t is None:
-                raise ValueError("World.clearance: a world with moving obstacles needs the time of each point")
-            for body in self.moving:
-                out = np.minimum(out, body.distance(pts, t))
-        return out
-
-    def moving_clearance(self, points: np.ndarray, t) -> np.ndarray:
-        """(N, M) distance from each point (N, 2) at its time `t` (N,) to each moving obstacle [m]."""
-        pts = np.atleast_2d(np.asarray(points, dtype=float))
-        return np.column_stack([b.distance(pts, t) for b in self.moving]) if self.moving else np.zeros((len(pts), 0))
+        if not self.moving:
+            return out, np.zeros((len(pts), 0))
+        if t is None:
+            raise ValueError("World.clearance: a world with moving obstacles needs the time of each point")
+        per = np.column_stack([b.distance(pts, t) for b in self.moving])
+        return np.minimum(out, per.min(axis=1)), per
 
     def clearance_at(self, x: float, y: float, t: float | None = None) -> float:
         """Scalar :meth:`clearance` for one point at time `t` (the collision monitor's hot path)."""

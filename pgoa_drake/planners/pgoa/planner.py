@@ -381,8 +381,8 @@ class PgoaPlanner:
         along = rules.unit(scene.pose[2] + scene.target_bearing)
         ahead = np.minimum(self.auv.cruise_speed * c.step_s * np.arange(1, c.horizon_steps + 1), scene.distance)
         points = scene.pos + ahead[:, None] * along
-        gap = np.hypot(*(points[None, :, :] - scene.movers[:, :, :2]).transpose(2, 0, 1)) - scene.movers[:, :, 2]
-        return gap.min(axis=1) < self.auv.safety_distance + c.safety_margin
+        gaps, _ = prediction.mover_gaps(points, scene.movers)
+        return gaps.min(axis=1) < self.auv.safety_distance + c.safety_margin
 
     def _give_way_point(self, scene: Scene, close: np.ndarray) -> np.ndarray | None:
         """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or

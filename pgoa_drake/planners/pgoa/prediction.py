@@ -139,18 +139,24 @@ def nearest_distances(points: np.ndarray, obstacles: np.ndarray):
     return d, grad
 
 
+def mover_gaps(points: np.ndarray, movers) -> tuple[np.ndarray, np.ndarray]:
+    """(gap (..., T, N), offset (..., T, N, 2)): for `points` (..., N, 2) and `movers` (T, N,
+    3), |p_k - c_tk| - rho_tk and p_k - c_tk, mover by mover, step by step."""
+    off = points[..., None, :, :] - movers[:, :, :2]
+    return np.hypot(off[..., 0], off[..., 1]) - movers[:, :, 2], off
+
+
 def with_movers(d: np.ndarray, points: np.ndarray, movers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The distances `d` (..., N) of `points` (..., N, 2) lowered to the `movers` (T, N, 3)
     where those are nearer: (d, the unit vector from the nearer obstacle (..., N, 2), which
     entries are the movers' (..., N) bool)."""
     if movers is None or not len(movers):
         return d, None, np.zeros(d.shape, bool)
-    off = points[..., None, :, :] - movers[:, :, :2]                    # (..., T, N, 2)
-    dist = np.hypot(off[..., 0], off[..., 1])
-    t = np.argmin(dist - movers[:, :, 2], axis=-2)                      # (..., N)
-    near = np.take_along_axis(dist, t[..., None, :], axis=-2)[..., 0, :]
-    dm = near - np.take_along_axis(np.broadcast_to(movers[:, :, 2], dist.shape), t[..., None, :], axis=-2)[..., 0, :]
-    unit = np.take_along_axis(off, t[..., None, :, None], axis=-3)[..., 0, :, :] / np.maximum(near, 1e-9)[..., None]
+    gaps, off = mover_gaps(points, movers)                              # (..., T, N), (..., T, N, 2)
+    t = np.argmin(gaps, axis=-2)                                        # (..., N)
+    dm = np.take_along_axis(gaps, t[..., None, :], axis=-2)[..., 0, :]
+    nearest = np.take_along_axis(off, t[..., None, :, None], axis=-3)[..., 0, :, :]
+    unit = nearest / np.maximum(np.hypot(nearest[..., 0], nearest[..., 1]), 1e-9)[..., None]
     closer = dm < d
     return np.where(closer, dm, d), unit, closer
 
