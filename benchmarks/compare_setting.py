@@ -6,7 +6,8 @@
         --set predict_current=true --out current.csv      # in the bench's random currents
 
 For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is and once with
-each ``--set FIELD=VALUE`` (a PgoaPlannerConfig field; the value is read as YAML), and
+each ``--set FIELD=VALUE`` (a PgoaPlannerConfig field, or ``tracking.FIELD`` a TrackerConfig
+field of the scenarios that track; the value is read as YAML), and
 writes one row per episode to --out (CSV: kind, seed, variant, outcome, min clearance,
 path ratio, time). Prints, per kind and variant: episodes reached, episodes below
 D_s - 0.5 m, the worst clearance, and the median and 95th percentile of the path ratio.
@@ -23,17 +24,28 @@ import sys
 
 import yaml
 
+from pgoa_drake.config import TrackerConfig
 from pgoa_drake.experiments import bench
 from pgoa_drake.experiments.bench.episode import conditioned_job_scenario, job_scenario, run_job
 from pgoa_drake.experiments.bench.stats import episode_figures
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 
 
+SECTIONS = {"": PgoaPlannerConfig, "tracking": TrackerConfig}
+"""--set's prefixes: the scenario section a field belongs to ('' the planner's)."""
+
+
 def _with_settings(overrides: dict, conditions, job: tuple):
     """The bench's scenario of `job` (under the bench `conditions`: --current, --vehicle)
-    with the planner fields `overrides` set."""
+    with the fields `overrides` ({(section, field): value}) set; a section the scenario
+    does not have (no tracking) is left out."""
     scenario = conditioned_job_scenario(conditions, job) if conditions else job_scenario(job)
-    return dc.replace(scenario, planner=dc.replace(scenario.planner, **overrides)) if overrides else scenario
+    for (section, field), value in overrides.items():
+        name = section or "planner"
+        owner = getattr(scenario, name)
+        if owner is not None:
+            scenario = dc.replace(scenario, **{name: dc.replace(owner, **{field: value})})
+    return scenario
 
 
 def _summary(rows: list[dict], d_s: float) -> None:
@@ -66,14 +78,17 @@ def main(argv=None) -> int:
     seeds = bench.parse_seeds(args.seeds)
     variants = [("default", {})]
     for item in args.set:
-        field, sep, value = item.partition("=")
+        key, sep, value = item.partition("=")
+        section, _, field = key.rpartition(".")
         if not sep:
             print(f"error: --set: expected FIELD=VALUE, got '{item}'", file=sys.stderr)
             return 2
-        if field not in {f.name for f in dc.fields(PgoaPlannerConfig)}:
-            print(f"error: --set: {field}: not a PgoaPlannerConfig field", file=sys.stderr)
+        config = SECTIONS.get(section)
+        if config is None or field not in {f.name for f in dc.fields(config)}:
+            print(f"error: --set: {key}: not a PgoaPlannerConfig field, nor tracking.FIELD of TrackerConfig",
+                  file=sys.stderr)
             return 2
-        variants.append((item, {field: yaml.safe_load(value)}))
+        variants.append((item, {(section, field): yaml.safe_load(value)}))
     # The bench's own jobs and pool (workers replaced every few episodes: pydrake never
     # frees a system), once per variant.
     jobs = bench.make_jobs(kinds, ["pgoa"], seeds, bench.scenarios_dir(None))
