@@ -294,8 +294,12 @@ class TrackerConfig:
     tentative_coast_s: float = 0.5
     """A tentative track not updated for this long is dropped [s]."""
     moving_coast_s: float = 20.0
-    """A MOVING track not updated for this long is dropped [s]: a vessel that has left the
-    fan (beside or behind the AUV) is still predicted, at its growing uncertainty."""
+    """A MOVING track not updated for this long while predicted inside the sonar's view is
+    dropped [s] (it survives occlusions; longer, the vessel is not where it is predicted)."""
+    unseen_coast_s: float = 60.0
+    """A MOVING track predicted outside the sonar's view (outside the fan, or its near side
+    beyond the range) is dropped only this long after it was last seen [s]: a vessel beside
+    or behind the AUV cannot be seen, and is still predicted, at its growing uncertainty."""
     min_speed: float = 0.3
     """Speeds below this never count as moving [m/s]."""
     moving_test: float = CHI2_2DOF_99
@@ -326,7 +330,8 @@ class TrackerConfig:
     BOUNDS: ClassVar[dict] = {
         "accel_std": lim.positive(100.0, "m/s^2"), "measurement_std": lim.DISTANCE, "gate": lim.positive(1e6),
         "gate_min_m": lim.MARGIN, "initial_speed_std": lim.SPEED, "confirm_hits": lim.count(1, 1000),
-        "max_coast_s": lim.HOLD, "tentative_coast_s": lim.HOLD, "moving_coast_s": lim.HOLD, "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),
+        "max_coast_s": lim.HOLD, "tentative_coast_s": lim.HOLD, "moving_coast_s": lim.HOLD, "unseen_coast_s": lim.HOLD,
+        "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),
         "moving_test": lim.positive(1e6), "moving_votes": lim.count(1, 1000), "max_moving_extent": lim.DISTANCE,
         "edge_beams": lim.count(0, lim.MAX_BEAMS), "range_fraction": lim.positive(1.0),
         "merge_distance": lim.MARGIN, "free_lags_s": lim.Items(lim.positive(lim.MAX_TIME, "s"), 1, 16, "lags"),

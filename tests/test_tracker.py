@@ -94,6 +94,38 @@ def test_a_track_survives_a_short_occlusion_and_is_dropped_after_a_long_one():
     assert state.tracks == ()                                       # gone moving_coast_s after the last sighting
 
 
+def test_in_view_by_hand():
+    offsets = sonar.beam_offsets(SONAR)                              # +-60 deg, 80 m
+    ping = tk.Ping(0.0, frozen(np.array([0.0, 0.0, math.pi / 2])), frozen(np.full(SONAR.n_beams, 80.0)))
+    assert tk.in_view(np.array([0.0, 50.0]), 5.0, ping, offsets, 80.0)          # dead ahead (north)
+    assert not tk.in_view(np.array([50.0, 0.0]), 5.0, ping, offsets, 80.0)      # 90 deg to starboard
+    assert tk.in_view(np.array([0.0, 90.0]), 15.0, ping, offsets, 80.0)         # its near side at 75 m
+    assert not tk.in_view(np.array([0.0, 90.0]), 5.0, ping, offsets, 80.0)      # at 85 m
+
+
+def test_a_moving_track_out_of_the_fan_outlives_one_that_vanishes_in_view():
+    # A vessel 30 m ahead of the AUV at (0, 0) is tracked to MOVING, then seen no more. Facing
+    # it, the miss means it is not there: dropped after moving_coast_s. Facing away, it
+    # cannot be seen: kept until unseen_coast_s.
+    v = np.array([0.0, 0.5])
+    state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
+    assert [tr.cls for tr in state.tracks] == [TrackClass.MOVING]
+    offsets, reach = sonar.beam_offsets(SONAR), frozen(np.full(SONAR.n_beams, SONAR.range))
+
+    def coast(psi, seconds):
+        s = state
+        for n in range(1, int(round(seconds / PING)) + 1):
+            t = 10.0 + n * PING
+            s = tk.step(s, [], t, CFG, tk.Ping(t, frozen(np.array([0.0, 0.0, psi])), reach), offsets, SONAR.range)
+        return s
+
+    assert coast(0.0, CFG.moving_coast_s + 1.0).tracks == ()
+    kept = coast(math.pi, CFG.moving_coast_s + 1.0).tracks
+    assert [tr.id for tr in kept] == [0]
+    assert kept[0].P[0, 0] > state.tracks[0].P[0, 0]                # predicted, at a growing uncertainty
+    assert coast(math.pi, CFG.unseen_coast_s + 1.0).tracks == ()
+
+
 def test_clipped_detections_cast_no_velocity_vote():
     state = TrackerState()
     for n in range(50):   # a clipped view whose centre slides at 10 m/s

@@ -284,6 +284,25 @@ def _vote(moved: int, d: Detection, x, P, offsets, config: TrackerConfig) -> int
     return 0 if _moving_evidence(x, P, config) else -1
 
 
+def in_view(position: np.ndarray, extent: float, ping: Ping, offsets: np.ndarray, max_range: float) -> bool:
+    """Whether a body at `position` of `extent` [m] could be seen from the ping's pose: its
+    centre within the fan's bearings, its near side within the range."""
+    bearing = float(local_bearings(np.asarray(position, float)[None, :2], ping.pose)[0])
+    near = float(np.hypot(*(np.asarray(position[:2]) - ping.pose[:2]))) - extent
+    return float(offsets.min()) <= bearing <= float(offsets.max()) and near <= max_range
+
+
+def _coast(tr: Track, x: np.ndarray, ping: Ping | None, offsets, max_range: float, config: TrackerConfig) -> float:
+    """How long after its last sighting the unmatched track `tr` (predicted at `x`) is kept [s]."""
+    if tr.cls == TrackClass.TENTATIVE:
+        return config.tentative_coast_s
+    if tr.cls != TrackClass.MOVING:
+        return config.max_coast_s
+    if ping is not None and offsets is not None and not in_view(x, tr.extent, ping, offsets, max_range):
+        return config.unseen_coast_s
+    return config.moving_coast_s
+
+
 def _kept(seen: tuple, t: float, config: TrackerConfig) -> tuple:
     """The entries of `seen` recent enough for the longest lag to pick."""
     return tuple(s for s in seen if s[0] >= t - 1.5 * max(config.free_lags_s))
@@ -336,8 +355,7 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
         if j is None:
-            coast = {TrackClass.TENTATIVE: config.tentative_coast_s, TrackClass.MOVING: config.moving_coast_s}.get(
-                tr.cls, config.max_coast_s)
+            coast = _coast(tr, x, ping, offsets, max_range, config)
             if t - tr.t_seen <= coast:
                 tracks.append(dc.replace(tr, x=frozen(x), P=frozen(P)))
             continue
