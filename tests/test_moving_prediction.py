@@ -1,11 +1,14 @@
 """PGOA's predictive program against tracked moving obstacles (issue 14, part 3): the
 time-indexed distance, its gradient, the program's constraint, the planner's use of tracks."""
 
+import dataclasses as dc
+
 import numpy as np
 import pytest
 
 from pgoa_drake.immutable import frozen
 from pgoa_drake.planners.pgoa import prediction, program
+from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.pgoa.prediction import CostWeights
 from pgoa_drake.tracking import tracker as tk
 from pgoa_drake.tracking.tracker import Track, TrackClass
@@ -150,3 +153,37 @@ def test_the_planner_system_hands_the_tracks_to_a_planner_that_sees_them():
     assert not (np.hypot(*(memory.obstacles.points - [566.0, 470.0]).T) < 20.0).any()
     # The blind direct planner gets no tracks port.
     assert not PlannerSystem(DirectPlanner(DirectPlannerConfig(), scenario), 2.0, tracks=True).HasInputPort("tracks")
+
+
+def test_a_vessel_the_auv_overtakes_is_passed_at_cruise_speed():
+    # A 30 m hull 60 m dead ahead on the AUV's course at 1.8 m/s, the AUV at 2 m/s: at the
+    # avoidance speed it would follow the vessel, never pass it (vessel_overtaking seed 7).
+    from pgoa_drake.experiments.scenario import Scenario, StartConfig, Waypoint
+    from pgoa_drake.perception.perception import perceive
+    from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
+    from pgoa_drake.sensing import sonar
+    from pgoa_drake.world.moving import ConstantVelocity, MovingBody
+    from pgoa_drake.world.obstacles import World
+
+    scenario = Scenario(start=StartConfig(position=[500.0, 500.0], psi_deg=0.0), mission=[Waypoint([1200.0, 500.0])])
+    body = MovingBody([[-15, -4], [12, -4], [15, 0], [12, 4], [-15, 4]],
+                      ConstantVelocity([575.0, 500.0], heading_deg=0.0, speed=1.8))
+    pose = np.array([500.0, 500.0, 0.0, 2.0])
+    ranges = sonar.scan(World([], moving=(body,)), pose, scenario.sonar, sonar.beam_offsets(scenario.sonar))
+    perception = perceive(ranges, pose[:3], scenario.sonar, scenario.perception)
+    track = Track(1, frozen(np.array([575.0, 500.0, 1.8, 0.0])), frozen(np.diag([1.0, 1.0, 0.04, 0.04])), 15.0,
+                  30, 10, 0.0, TrackClass.MOVING)
+    tracks = tk.TrackerState((track,), 2, 0.0)
+    speeds = {}
+    for on in (True, False):
+        planner = PgoaPlanner(PgoaPlannerConfig(overtake_at_cruise=on), scenario)
+        result = planner.plan(0.0, pose, perception, np.array([1200.0, 500.0]), planner.initial_memory(),
+                              tracks=tracks)
+        assert result.mode != Mode.CRUISE
+        speeds[on] = result.guidance[-1]
+    assert speeds == {True: scenario.auv.cruise_speed, False: scenario.auv.avoidance_speed}
+    # A vessel crossing ahead is not overtaken: the avoidance speed.
+    crossing = tk.TrackerState((dc.replace(track, x=frozen(np.array([575.0, 500.0, 0.0, 1.8]))),), 2, 0.0)
+    planner = PgoaPlanner(PgoaPlannerConfig(), scenario)
+    result = planner.plan(0.0, pose, perception, np.array([1200.0, 500.0]), planner.initial_memory(), tracks=crossing)
+    assert result.guidance[-1] == scenario.auv.avoidance_speed

@@ -195,6 +195,12 @@ class PgoaPlannerConfig:
     colreg_course_std: float = 0.25
     """A track's course counts as known once its velocity's standard deviation is below this
     fraction of its speed."""
+    overtake_at_cruise: bool = True
+    """While the AUV overtakes a tracked vessel (Rule 13's situation, :func:`colreg.encounter_of`)
+    that comes within D_s + safety_margin of its way, and no static return is that near, the
+    plan and its guidance keep the cruise speed instead of slowing to the avoidance speed
+    (issue 14, beyond the paper): at 2 m/s a vessel at 1.9 m/s is followed, never passed.
+    False: the avoidance speed, as for any obstacle."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
@@ -236,7 +242,7 @@ class PgoaPlannerConfig:
         "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
         "use_tracks": lim.Flag(), "track_sigma": lim.at_least(0.0, 10.0), "track_margin": lim.MARGIN,
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
-        "colreg_course_std": lim.positive(10.0),
+        "colreg_course_std": lim.positive(10.0), "overtake_at_cruise": lim.Flag(),
         "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
@@ -356,9 +362,9 @@ class PgoaPlanner:
             c = self.config
             times = t + c.step_s * np.arange(1, c.horizon_steps + 1)
             predicted = tracker.predicted_movers(movers, tracks.t, times, c.track_sigma)
-        scene = self.scene(t, np.array([pos[0], pos[1], psi]), target,
-                           np.concatenate([self._relevant_points(obstacles, pos, u), now]), perception, predicted,
-                           movers)
+        relevant = self._relevant_points(obstacles, pos, u)
+        scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, np.concatenate([relevant, now]),
+                           perception, predicted, movers)
         mem = dc.replace(mem, nearest_at_plan=scene.nearest)
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
@@ -369,8 +375,20 @@ class PgoaPlanner:
                               mode=int(mode))
         # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
         drift = predicted_drift(state, self.config.predict_current)
-        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers),
+        speed = self.auv.cruise_speed if self._overtaking(scene, relevant) else self.auv.avoidance_speed
+        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed),
                           mode=int(mode))
+
+    def _overtaking(self, scene: Scene, static_points: np.ndarray) -> bool:
+        """With ``overtake_at_cruise``: whether a close vessel is one the AUV overtakes, and no
+        static return is within D_s + safety_margin."""
+        c, a = self.config, self.auv
+        if not c.overtake_at_cruise or scene.movers is None:
+            return False
+        if len(static_points) and float(np.hypot(*(static_points - scene.pos).T).min()) < a.safety_distance + c.safety_margin:
+            return False
+        return any(colreg.encounter_of(scene.pose, tr.position, tr.velocity, c.colreg_head_on_deg)
+                   == colreg.Encounter.OVERTAKING for tr, near in zip(scene.tracks, self._vessels_close(scene)) if near)
 
     def _vessels_close(self, scene: Scene) -> np.ndarray:
         """(M,) bool: which moving tracks' predicted positions come within D_s + safety_margin
@@ -763,8 +781,11 @@ class PgoaPlanner:
 
     # -- the predictive program and the fallbacks ---------------------------------------------
     def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None,
-               movers=None) -> PlanResult:
+               movers=None, speed: float | None = None) -> PlanResult:
+        """The program towards `decision`'s point, flown at `speed` [m/s] (the avoidance
+        speed unless given), or the fallbacks."""
         c, a = self.config, self.auv
+        speed = a.avoidance_speed if speed is None else speed
         pos, psi = pose[:2], pose[2]
         speed_plan = max(u, c.min_plan_speed)
         dist = np.hypot(*(near - pos).T) if len(near) else np.zeros(0)
@@ -772,7 +793,7 @@ class PgoaPlanner:
         # The plan is flown as arcs of its own radius, so in an emergency the rate bound of
         # the current speed (radius R_turn) is as flyable as the avoidance speed's (wider).
         emergency = c.emergency_reaction and current < self.perception_config.l_d
-        bound = a.max_heading_rate(speed_plan if emergency else min(speed_plan, a.avoidance_speed))
+        bound = a.max_heading_rate(speed_plan if emergency else min(speed_plan, speed))
         # Only points the horizon can come within the safety band of take part in the solve;
         # the end's turning circle reaches 2 R_turn further.
         reach = speed_plan * c.step_s * c.horizon_steps + a.safety_distance + c.safety_margin
@@ -807,7 +828,7 @@ class PgoaPlanner:
             if c.escape_check:
                 rates, fallback = self._with_room_to_turn(rates, guesses, inputs, wide)
             ro = rollout(rates, pos, psi, speed_plan, c.step_s, drift)
-            g = self._follow_rates(pos, psi, speed_plan, rates, ro.points, decision.goal, bound)
+            g = self._follow_rates(pos, psi, speed_plan, rates, ro.points, decision.goal, bound, speed)
             mem = dc.replace(mem, cache=SolveCache(rates, g, t, t, inputs.goal))
             return PlanResult(g, mem, status=result.status, fallback=fallback, env_type=decision.env,
                               n_obstacles=n_obs, predicted=ro.points)
@@ -861,7 +882,8 @@ class PgoaPlanner:
         best = candidates[prediction.longest_clear(distances, needed) if c.emergency_rank == "longest_clear"
                           else int(np.argmax(distances.min(axis=1)))]
         ro = rollout(best, pos, psi, speed, c.step_s, inputs.drift)
-        g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound)
+        g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound,
+                               a.avoidance_speed)
         return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,
                           predicted=ro.points, **failed)
 
@@ -870,11 +892,11 @@ class PgoaPlanner:
         """The memory after a plan that solved nothing: its guidance, and no rates to reuse."""
         return dc.replace(mem, cache=dc.replace(mem.cache, rates=None, guidance=guidance, guidance_time=t))
 
-    def _follow_rates(self, pos, psi, speed, rates, points, goal, bound) -> np.ndarray:
+    def _follow_rates(self, pos, psi, speed, rates, points, goal, bound, speed_cmd) -> np.ndarray:
         """Step 7 (Eq 45-46): a real first turn is followed as an arc of radius u / |r_0| about
-        its centre; a nearly straight one as LOS to the second predicted point (step 6)."""
+        its centre; a nearly straight one as LOS to the second predicted point (step 6); both
+        at `speed_cmd` [m/s]."""
         r0 = float(rates[0])
-        speed_cmd = self.auv.avoidance_speed
         if abs(r0) >= self.config.arc_min_rate_fraction * bound:
             radius = speed / abs(r0)
             side = 1 if r0 > 0 else -1
