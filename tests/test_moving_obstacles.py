@@ -224,3 +224,39 @@ def test_the_gym_reward_sees_the_vessel_where_it_is(tmp_path):
         env.unwrapped.built.systems["auv"].GetMyContextFromRoot(env.unwrapped.simulator.get_context()))
     assert info["clearance"] == pytest.approx(world.clearance_at(state[0], state[1], t))
     assert info["clearance"] != pytest.approx(world.clearance_at(state[0], state[1], 0.0))
+
+
+# -- end to end: a vessel crossing the route at 2 m/s (issue 14's test) -------------------------
+CROSSING = """
+name: crossing
+duration: 700
+start: {position: [300.0, 1000.0], psi_deg: 0.0}
+mission: [{position: [1700.0, 1000.0]}]
+tracking: {}
+moving_obstacles:
+  - shape: [[-15, -4], [12, -4], [15, 0], [12, 4], [-15, 4]]
+    motion: !ConstantVelocity {position: [1000.0, Y0], heading_deg: HEADING, speed: 2.0}
+"""
+
+
+def _crossing(side: str, planner: str = ""):
+    """A 30 m vessel at 2 m/s crossing the route 700 m ahead, from starboard (heading north
+    from 400 m south of the route) or from port: where an AUV flying straight at 3.5 m/s is
+    at t = 200 s, so is the vessel."""
+    y0, heading = {"starboard": ("600.0", "90.0"), "port": ("1400.0", "-90.0")}[side]
+    text = CROSSING.replace("Y0", y0).replace("HEADING", heading)
+    return parse_scenario(text + (f"planner: !{planner} {{}}\n" if planner else ""))
+
+
+def test_a_vessel_crossing_at_2_m_s_hits_the_blind_direct_planner():
+    episode = run_episode(_crossing("starboard", "DirectPlannerConfig"))
+    assert episode.outcome == "collision" and episode.metrics["collision_with"] == "moving"
+
+
+@pytest.mark.parametrize("side", ["starboard", "port"])
+def test_pgoa_passes_a_vessel_crossing_at_2_m_s_keeping_d_s(side):
+    # Tracked (its returns kept out of the memory), predicted over the horizon, and kept
+    # while it is beside the AUV, out of the fan; the code of eba8339 passed at 2.5 m.
+    episode = run_episode(_crossing(side))
+    assert episode.outcome == "reached"
+    assert episode.encounters[0].cpa_m >= episode.scenario.auv.safety_distance
