@@ -45,3 +45,12 @@ def test_a_give_way_point_takes_the_give_way_mode_before_anything_else():
         assert next_mode(Mode.CRUISE, obs, strategy) == Mode.GIVE_WAY
         assert next_mode(Mode.FOLLOW_WALL, dc.replace(obs, blocked=True, hemmed=True), strategy) == Mode.GIVE_WAY
         assert next_mode(Mode.GIVE_WAY, tm.CLEAR, strategy) == Mode.CRUISE      # gone: back to the local choice
+
+
+def test_every_mode_has_a_path_colour():
+    # The --plot figure colours the path by mode; a mode without a colour made it raise
+    # (GIVE_WAY did, on any episode with colreg on).
+    from pgoa_drake.planners.pgoa.modes import Mode
+    from pgoa_drake.visualisation.plotting import MODE_COLOURS
+
+    assert {m.name for m in Mode} <= set(MODE_COLOURS)

@@ -10,7 +10,8 @@ from pgoa_drake.world.moving import to_world
 from pgoa_drake.experiments.signals import Guidance, MissionStatus, PlannerDiagnostics, log_view
 
 MODE_COLOURS = {"CRUISE": "tab:blue", "APPROACH": "tab:olive", "AVOID": "tab:green", "GAP": "gold",
-                "DETOUR": "tab:brown", "FOLLOW_WALL": "magenta", "BACKTRACK": "crimson", "ROUTE": "navy"}
+                "DETOUR": "tab:brown", "FOLLOW_WALL": "magenta", "BACKTRACK": "crimson", "ROUTE": "navy",
+                "GIVE_WAY": "darkorange"}
 """Path colour of each PGOA mode (:class:`~pgoa_drake.planners.pgoa.modes.Mode`)."""
 
 
