@@ -279,7 +279,11 @@ class TrackerConfig:
     (a vessel holding course and speed; a turning one needs more)."""
     measurement_std: float = 2.0
     """Least standard deviation of a detection's centroid in x and y [m]; a detection's own
-    is the larger of this and a quarter of its extent."""
+    is the larger of this and extent_std_fraction of its extent."""
+    extent_std_fraction: float = 0.25
+    """A whole (unclipped) detection's centroid has a standard deviation of this fraction
+    of its extent: the middle of the face the sonar sees moves along a hull as the aspect
+    changes (a clipped one's is its whole extent)."""
     gate: float = CHI2_2DOF_99
     """A detection may update a track only within this squared Mahalanobis distance."""
     gate_min_m: float = 10.0
@@ -328,7 +332,8 @@ class TrackerConfig:
     """Returns in free space that make an update vote moving."""
 
     BOUNDS: ClassVar[dict] = {
-        "accel_std": lim.positive(100.0, "m/s^2"), "measurement_std": lim.DISTANCE, "gate": lim.positive(1e6),
+        "accel_std": lim.positive(100.0, "m/s^2"), "measurement_std": lim.DISTANCE,
+        "extent_std_fraction": lim.positive(1.0), "gate": lim.positive(1e6),
         "gate_min_m": lim.MARGIN, "initial_speed_std": lim.SPEED, "confirm_hits": lim.count(1, 1000),
         "max_coast_s": lim.HOLD, "tentative_coast_s": lim.HOLD, "moving_coast_s": lim.HOLD, "unseen_coast_s": lim.HOLD,
         "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),

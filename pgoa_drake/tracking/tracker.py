@@ -261,7 +261,7 @@ def update(x: np.ndarray, P: np.ndarray, z: np.ndarray, r: float) -> tuple[np.nd
 
 
 def _measurement_std(d: Detection, config: TrackerConfig) -> float:
-    return max(config.measurement_std, (1.0 if d.clipped else 0.25) * d.extent)
+    return max(config.measurement_std, (1.0 if d.clipped else config.extent_std_fraction) * d.extent)
 
 
 def _moving_evidence(x: np.ndarray, P: np.ndarray, config: TrackerConfig) -> bool:
