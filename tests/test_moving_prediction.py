@@ -91,24 +91,26 @@ def test_split_returns_keeps_a_moving_tracks_returns_out_of_memory():
 
 
 # -- the planner and its system ---------------------------------------------------------------
-def _vessel_scene():
-    """An AUV at (500, 500) heading +x at 2 m/s, a 30 m hull 66 m ahead and 30 m to starboard
-    crossing to port at 2 m/s, the target 400 m ahead; its scan and a MOVING track of it."""
+def _vessel_scene(centre=(570.0, 470.0), heading_deg=90.0, speed=2.0, target=(900.0, 500.0)):
+    """An AUV at (500, 500) heading +x at 2 m/s and a 30 m hull at `centre` heading
+    `heading_deg` at `speed`, the target at `target`; its scan and a MOVING track of it (a
+    4 m off, as a track is). By default the hull is 66 m ahead and 30 m to starboard,
+    crossing to port at 2 m/s, and the target 400 m ahead."""
     from pgoa_drake.experiments.scenario import Scenario, StartConfig, Waypoint
     from pgoa_drake.perception.perception import perceive
     from pgoa_drake.sensing import sonar
     from pgoa_drake.world.moving import ConstantVelocity, MovingBody
     from pgoa_drake.world.obstacles import World
 
-    scenario = Scenario(start=StartConfig(position=[500.0, 500.0], psi_deg=0.0),
-                        mission=[Waypoint([900.0, 500.0])])
+    scenario = Scenario(start=StartConfig(position=[500.0, 500.0], psi_deg=0.0), mission=[Waypoint(list(target))])
     body = MovingBody([[-15, -4], [12, -4], [15, 0], [12, 4], [-15, 4]],
-                      ConstantVelocity([570.0, 470.0], heading_deg=90.0, speed=2.0))
+                      ConstantVelocity(list(centre), heading_deg=heading_deg, speed=speed))
     pose = np.array([500.0, 500.0, 0.0, 2.0])
     ranges = sonar.scan(World([], moving=(body,)), pose, scenario.sonar, sonar.beam_offsets(scenario.sonar))
     perception = perceive(ranges, pose[:3], scenario.sonar, scenario.perception)
-    track = Track(3, frozen(np.array([566.0, 470.0, 0.0, 2.0])), frozen(np.diag([1.0, 1.0, 0.04, 0.04])), 15.0,
-                  30, 10, 0.0, TrackClass.MOVING)
+    h = np.radians(heading_deg)
+    x = np.array([centre[0] - 4.0, centre[1], speed * np.cos(h), speed * np.sin(h)])
+    track = Track(3, frozen(x), frozen(np.diag([1.0, 1.0, 0.04, 0.04])), 15.0, 30, 10, 0.0, TrackClass.MOVING)
     return scenario, pose, perception, tk.TrackerState((track,), 4, 0.0)
 
 
@@ -158,32 +160,20 @@ def test_the_planner_system_hands_the_tracks_to_a_planner_that_sees_them():
 def test_a_vessel_the_auv_overtakes_is_passed_at_cruise_speed():
     # A 30 m hull 60 m dead ahead on the AUV's course at 1.8 m/s, the AUV at 2 m/s: at the
     # avoidance speed it would follow the vessel, never pass it (vessel_overtaking seed 7).
-    from pgoa_drake.experiments.scenario import Scenario, StartConfig, Waypoint
-    from pgoa_drake.perception.perception import perceive
     from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
-    from pgoa_drake.sensing import sonar
-    from pgoa_drake.world.moving import ConstantVelocity, MovingBody
-    from pgoa_drake.world.obstacles import World
 
-    scenario = Scenario(start=StartConfig(position=[500.0, 500.0], psi_deg=0.0), mission=[Waypoint([1200.0, 500.0])])
-    body = MovingBody([[-15, -4], [12, -4], [15, 0], [12, 4], [-15, 4]],
-                      ConstantVelocity([575.0, 500.0], heading_deg=0.0, speed=1.8))
-    pose = np.array([500.0, 500.0, 0.0, 2.0])
-    ranges = sonar.scan(World([], moving=(body,)), pose, scenario.sonar, sonar.beam_offsets(scenario.sonar))
-    perception = perceive(ranges, pose[:3], scenario.sonar, scenario.perception)
-    track = Track(1, frozen(np.array([575.0, 500.0, 1.8, 0.0])), frozen(np.diag([1.0, 1.0, 0.04, 0.04])), 15.0,
-                  30, 10, 0.0, TrackClass.MOVING)
-    tracks = tk.TrackerState((track,), 2, 0.0)
+    target = np.array([1200.0, 500.0])
+    scenario, pose, perception, tracks = _vessel_scene((575.0, 500.0), 0.0, 1.8, target)
     speeds = {}
     for on in (True, False):
         planner = PgoaPlanner(PgoaPlannerConfig(overtake_at_cruise=on), scenario)
-        result = planner.plan(0.0, pose, perception, np.array([1200.0, 500.0]), planner.initial_memory(),
-                              tracks=tracks)
+        result = planner.plan(0.0, pose, perception, target, planner.initial_memory(), tracks=tracks)
         assert result.mode != Mode.CRUISE
         speeds[on] = result.guidance[-1]
     assert speeds == {True: scenario.auv.cruise_speed, False: scenario.auv.avoidance_speed}
     # A vessel crossing ahead is not overtaken: the avoidance speed.
-    crossing = tk.TrackerState((dc.replace(track, x=frozen(np.array([575.0, 500.0, 0.0, 1.8]))),), 2, 0.0)
+    track = tracks.tracks[0]
+    crossing = tk.TrackerState((dc.replace(track, x=frozen(np.array([575.0, 500.0, 0.0, 1.8]))),), 4, 0.0)
     planner = PgoaPlanner(PgoaPlannerConfig(), scenario)
-    result = planner.plan(0.0, pose, perception, np.array([1200.0, 500.0]), planner.initial_memory(), tracks=crossing)
+    result = planner.plan(0.0, pose, perception, target, planner.initial_memory(), tracks=crossing)
     assert result.guidance[-1] == scenario.auv.avoidance_speed
