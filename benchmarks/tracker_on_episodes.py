@@ -2,6 +2,7 @@
 
     python benchmarks/tracker_on_episodes.py simple:1 dense:2 cluttered:2 vortex:1
     python benchmarks/tracker_on_episodes.py --planner direct vessel_head_on:1 vessel_crossing:1
+    python benchmarks/tracker_on_episodes.py --set extent_std_fraction=1.0 simple:1   # a TrackerConfig field
 
 For each KIND:SEED, runs the bench's episode, then steps the tracker with every new ping
 as the diagram would (its perception's obstacles, the ping's pose and ranges). In a static
@@ -12,8 +13,10 @@ first seen, when a track first became MOVING and that track's velocity error the
 from __future__ import annotations
 
 import argparse
+import dataclasses as dc
 
 import numpy as np
+import yaml
 
 from pgoa_drake.config import TrackerConfig
 from pgoa_drake.experiments import bench
@@ -27,8 +30,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("episodes", nargs="+", help="KIND:SEED")
     ap.add_argument("--planner", default="pgoa")
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", help="a TrackerConfig field")
     args = ap.parse_args()
-    cfg, total_pings, total_false = TrackerConfig(), 0, 0
+    fields = {f.name for f in dc.fields(TrackerConfig)}
+    overrides = dict(item.split("=", 1) for item in args.set)
+    unknown = sorted(set(overrides) - fields)
+    if unknown:
+        ap.error(f"--set: {unknown[0]}: not a TrackerConfig field")
+    cfg = dc.replace(TrackerConfig(), **{k: yaml.safe_load(v) for k, v in overrides.items()})
+    total_pings, total_false = 0, 0
     for item in args.episodes:
         kind, seed = item.split(":")
         sc = bench.episode_scenario(kind, int(seed), args.planner)
