@@ -467,3 +467,11 @@ def predicted_movers(tracks: list[Track], t_tracks: float, times: np.ndarray, si
         out[i, :, 1] = tr.x[1] + tau * tr.x[3]
         out[i, :, 2] = tr.extent + sigmas * np.sqrt(np.maximum(var_x, var_y))
     return out
+
+
+def mover_gaps(points: np.ndarray, movers) -> tuple[np.ndarray, np.ndarray]:
+    """(gap (..., T, N), offset (..., T, N, 2)): for `points` (..., N, 2) and `movers` (T, N,
+    3) (:func:`predicted_movers`), |p_k - c_tk| - rho_tk and p_k - c_tk, mover by mover, step
+    by step."""
+    off = points[..., None, :, :] - movers[:, :, :2]
+    return np.hypot(off[..., 0], off[..., 1]) - movers[:, :, 2], off

@@ -399,7 +399,7 @@ class PgoaPlanner:
         along = rules.unit(scene.pose[2] + scene.target_bearing)
         ahead = np.minimum(self.auv.cruise_speed * c.step_s * np.arange(1, c.horizon_steps + 1), scene.distance)
         points = scene.pos + ahead[:, None] * along
-        gaps, _ = prediction.mover_gaps(points, scene.movers)
+        gaps, _ = tracker.mover_gaps(points, scene.movers)
         return gaps.min(axis=1) < self.auv.safety_distance + c.safety_margin
 
     def _give_way_point(self, scene: Scene, close: np.ndarray) -> np.ndarray | None:

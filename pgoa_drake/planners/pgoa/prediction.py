@@ -29,6 +29,8 @@ import math
 
 import numpy as np
 
+from pgoa_drake.tracking import tracker
+
 
 @functools.lru_cache(maxsize=8)
 def _lower_triangle(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -139,20 +141,13 @@ def nearest_distances(points: np.ndarray, obstacles: np.ndarray):
     return d, grad
 
 
-def mover_gaps(points: np.ndarray, movers) -> tuple[np.ndarray, np.ndarray]:
-    """(gap (..., T, N), offset (..., T, N, 2)): for `points` (..., N, 2) and `movers` (T, N,
-    3), |p_k - c_tk| - rho_tk and p_k - c_tk, mover by mover, step by step."""
-    off = points[..., None, :, :] - movers[:, :, :2]
-    return np.hypot(off[..., 0], off[..., 1]) - movers[:, :, 2], off
-
-
 def with_movers(d: np.ndarray, points: np.ndarray, movers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The distances `d` (..., N) of `points` (..., N, 2) lowered to the `movers` (T, N, 3)
     where those are nearer: (d, the unit vector from the nearer obstacle (..., N, 2), which
     entries are the movers' (..., N) bool)."""
     if movers is None or not len(movers):
         return d, None, np.zeros(d.shape, bool)
-    gaps, off = mover_gaps(points, movers)                              # (..., T, N), (..., T, N, 2)
+    gaps, off = tracker.mover_gaps(points, movers)                            # (..., T, N), (..., T, N, 2)
     t = np.argmin(gaps, axis=-2)                                        # (..., N)
     dm = np.take_along_axis(gaps, t[..., None, :], axis=-2)[..., 0, :]
     nearest = np.take_along_axis(off, t[..., None, :, None], axis=-3)[..., 0, :, :]
