@@ -37,6 +37,26 @@ class BaselinePlannerConfig:
     """Field bounds (:mod:`pgoa_drake.limits`); each baseline's table adds its own fields."""
 
 
+@dc.dataclass
+class TrackOptions:
+    """How a planner that sees the obstacle tracker's tracks uses them (PGOA, DWA; issue 14,
+    beyond the paper). Only a scenario with ``tracking:`` has tracks."""
+
+    use_tracks: bool = True
+    """The returns of MOVING tracks stay out of the obstacle memory (and PGOA's route map:
+    they would leave a wake of phantom walls), and the planner keeps each predicted point of
+    its plan from each such track's predicted position at the same time. False treats every
+    return as static, as the paper does (the comparison that shows what the prediction buys)."""
+    track_sigma: float = 2.0
+    """A moving track's radius is its extent plus this many standard deviations of its
+    predicted position."""
+    track_margin: float = 5.0
+    """A return within a moving track's extent plus this of its centre is the track's [m]."""
+
+    BOUNDS: ClassVar[dict] = {"use_tracks": lim.Flag(), "track_sigma": lim.at_least(0.0, 10.0),
+                              "track_margin": lim.MARGIN}
+
+
 GEOFENCE_SPACING = 4.0
 """Spacing of the geofence's points along the bounds [m] (PGOA's solve_cell)."""
 

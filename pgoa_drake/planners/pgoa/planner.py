@@ -30,7 +30,7 @@ from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
-from pgoa_drake.planners.common import PlannerContext, predicted_drift, scan_points
+from pgoa_drake.planners.common import PlannerContext, TrackOptions, predicted_drift, scan_points
 from pgoa_drake.tracking import tracker
 from pgoa_drake.planners.pgoa import colreg, modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
@@ -46,7 +46,8 @@ EMERGENCY_RANKS = ("longest_clear", "widest")
 
 
 @dc.dataclass
-class PgoaPlannerConfig:
+class PgoaPlannerConfig(TrackOptions):
+    # use_tracks, track_sigma, track_margin: TrackOptions (shared with DWA).
     replan_period: float = 1.0
     """Seconds between replans (docs/design.md sec 5: 0.5-1 Hz)."""
     solver: str = "snopt"
@@ -172,17 +173,6 @@ class PgoaPlannerConfig:
     same episode. On tuning seeds 1-20 of simple, dense and vortex at 0.5 m/s it removed the
     one pass inside D_s - 1 m (vortex 3: 17.1 -> 35.3 m worst clearance) at a cost of 0.6-1.1 %
     of median path ratio (docs/results.md, Currents)."""
-    use_tracks: bool = True
-    """With a scenario's ``tracking:`` on (issue 14, beyond the paper): the returns of MOVING
-    tracks stay out of the obstacle memory and the route map (they would leave a wake of
-    phantom walls), and the program keeps each predicted point from each such track's
-    predicted position at the same time. False treats every return as static, as the paper
-    does (the comparison that shows what the prediction buys)."""
-    track_sigma: float = 2.0
-    """A moving track's radius in the program is its extent plus this many standard
-    deviations of its predicted position."""
-    track_margin: float = 5.0
-    """A return within a moving track's extent plus this of its centre is the track's [m]."""
     colreg: bool = False
     """Pass tracked vessels on the COLREG side (Rules 13-15; issue 14, beyond the paper): to
     starboard of one met head-on, astern of one crossing from starboard (the GIVE_WAY mode).
@@ -219,7 +209,7 @@ class PgoaPlannerConfig:
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
 
-    BOUNDS: ClassVar[dict] = {
+    BOUNDS: ClassVar[dict] = TrackOptions.BOUNDS | {
         "replan_period": lim.PERIOD, "solver": lim.OneOf(program.SOLVERS), "max_iterations": lim.count(1, 10_000),
         "horizon_steps": lim.count(1, 100), "step_s": lim.Range(0.01, 600.0, "s"),
         "k_safety": lim.WEIGHT, "k_heading": lim.WEIGHT, "k_target": lim.WEIGHT, "k_area": lim.WEIGHT,
@@ -240,7 +230,6 @@ class PgoaPlannerConfig:
         "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
         "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
-        "use_tracks": lim.Flag(), "track_sigma": lim.at_least(0.0, 10.0), "track_margin": lim.MARGIN,
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
         "colreg_course_std": lim.positive(10.0), "overtake_at_cruise": lim.Flag(),
         "arc_min_rate_fraction": lim.FRACTION}
