@@ -177,3 +177,29 @@ def test_a_vessel_the_auv_overtakes_is_passed_at_cruise_speed():
     planner = PgoaPlanner(PgoaPlannerConfig(), scenario)
     result = planner.plan(0.0, pose, perception, target, planner.initial_memory(), tracks=crossing)
     assert result.guidance[-1] == scenario.auv.avoidance_speed
+
+
+def test_dwa_keeps_its_arcs_from_a_tracked_vessel_where_it_will_be():
+    # The crossing scene: DWA with the track keeps the vessel's returns out of its memory and
+    # judges each arc against the vessel where it will be when the arc gets there.
+    from pgoa_drake.planners.dwa import DwaPlanner, DwaPlannerConfig
+    from pgoa_drake.systems.planner_system import PlannerSystem
+
+    scenario, pose, perception, tracks = _vessel_scene()
+    target = np.array([900.0, 500.0])
+    movers = tk.moving(tracks)
+    ahead = {}
+    for use_tracks in (True, False):
+        planner = DwaPlanner(DwaPlannerConfig(use_tracks=use_tracks), scenario)
+        result = planner.plan(0.0, pose, perception, target, planner.initial_memory(), tracks=tracks)
+        remembered = result.memory.obstacles.points
+        wake = (np.hypot(*(remembered - [566.0, 470.0]).T) < 20.0).any() if len(remembered) else False
+        assert wake != use_tracks
+        # The chosen arc's points, at the avoidance speed's times, from the predicted vessel.
+        s = np.linalg.norm(np.diff(np.vstack([pose[:2], result.predicted]), axis=0), axis=1).cumsum()
+        times = s / scenario.auv.avoidance_speed
+        gaps, _ = tk.mover_gaps(result.predicted, tk.predicted_movers(movers, tracks.t, times, 0.0))
+        ahead[use_tracks] = gaps.min()
+    assert ahead[True] > ahead[False]
+    assert ahead[True] >= DwaPlannerConfig().admissible_clearance - 1.0
+    assert PlannerSystem(DwaPlanner(DwaPlannerConfig(), scenario), 0.5, tracks=True).HasInputPort("tracks")

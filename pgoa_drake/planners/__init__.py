@@ -45,6 +45,9 @@ PLANNERS: dict[str, PlannerInfo] = {
     "pgoa_paper": PlannerInfo("pgoa_paper", PgoaPlannerConfig, PgoaPlanner,
                               "PGOA with trap_strategy: paper (Sec 4.5.2: wall following, then "
                               "back along the memory D)", (("trap_strategy", "paper"),)),
+    "pgoa_no_tracks": PlannerInfo("pgoa_no_tracks", PgoaPlannerConfig, PgoaPlanner,
+                                  "PGOA with use_tracks: false (every return static, as in the paper; "
+                                  "the same as pgoa where nothing is tracked)", (("use_tracks", False),)),
     "direct": PlannerInfo("direct", DirectPlannerConfig, DirectPlanner,
                           "steers straight at the current target and ignores the sonar "
                           "(the no-avoidance reference)"),
@@ -57,6 +60,8 @@ PLANNERS: dict[str, PlannerInfo] = {
     "dwa": PlannerInfo("dwa", DwaPlannerConfig, DwaPlanner,
                        "dynamic window: best-scoring constant-speed arc over the reachable "
                        "heading rates (heading, clearance, speed)"),
+    "dwa_no_tracks": PlannerInfo("dwa_no_tracks", DwaPlannerConfig, DwaPlanner,
+                                 "DWA with use_tracks: false (every return static)", (("use_tracks", False),)),
     "route": PlannerInfo("route", RoutePlannerConfig, RoutePlanner,
                          "the route over the remembered map alone (A*, unknown water free), "
                          "followed by LOS: the reference for what map planning can do"),

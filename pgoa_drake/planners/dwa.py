@@ -24,6 +24,12 @@ scored as in Fox et al.::
   clear for the whole horizon");
 - speed = u / cruise speed.
 
+With a scenario's ``tracking:`` (issue 14, beyond Fox et al.; ``use_tracks``), each arc's points
+are also kept from each MOVING track's predicted position at the time the arc reaches them
+(s / u), its extent plus ``track_sigma`` standard deviations: DWA's velocity obstacle of
+a tracked vessel. The tracks' returns stay out of the memory (they are where the vessel
+was) and count where they are now, in this scan.
+
 The best admissible arc is followed as ARC guidance (centre, radius u / |r|, direction), a
 straight one as POINT guidance to its end. If no arc is admissible, the one with the largest
 clearance is taken (``fallback`` = 1). Everything is vectorised over the samples.
@@ -53,13 +59,14 @@ from pgoa_drake import limits as lim
 from pgoa_drake.immutable import Immutable
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
-from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor,
-                                        point_clearance, remember, predicted_drift)
+from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor, TrackOptions,
+                                        point_clearance, predicted_drift, scan_points)
+from pgoa_drake.tracking import tracker
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
 
 @dc.dataclass
-class DwaPlannerConfig(BaselinePlannerConfig):
+class DwaPlannerConfig(BaselinePlannerConfig, TrackOptions):
     replan_period: float = 0.5
     """Seconds between replans."""
     n_rates: int = 31
@@ -82,7 +89,7 @@ class DwaPlannerConfig(BaselinePlannerConfig):
     """Arcs are carried by the current estimated from the velocity over ground (beyond Fox et
     al.; off by default, as PGOA's ``predict_current``)."""
 
-    BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | {
+    BOUNDS: ClassVar[dict] = BaselinePlannerConfig.BOUNDS | TrackOptions.BOUNDS | {
         "replan_period": lim.PERIOD, "n_rates": lim.count(1, 1001), "horizon_m": lim.DISTANCE,
         "n_points": lim.count(1, 1000), "alpha": lim.WEIGHT, "beta": lim.WEIGHT, "gamma": lim.WEIGHT,
         "admissible_clearance": lim.MARGIN, "clearance_cap": lim.DISTANCE, "predict_current": lim.Flag()}
@@ -128,6 +135,7 @@ class DwaPlanner:
     """Dynamic window over constant arcs; see the module docstring."""
 
     needs_perception = True
+    sees_tracks = True
 
     def __init__(self, config: DwaPlannerConfig, scenario=None):
         self.config = config
@@ -150,11 +158,15 @@ class DwaPlanner:
         rates = np.concatenate([unit * auv.max_heading_rate(v) for v in speeds])
         return np.repeat(np.array(speeds, float), len(unit)), rates
 
-    def score(self, position, psi: float, target, speeds, rates, obstacles, drift=None):
-        """(G, clearance, admissible, rollout points) for each sample."""
+    def score(self, position, psi: float, target, speeds, rates, obstacles, drift=None, movers=None):
+        """(G, clearance, admissible, rollout points) for each sample. `movers` (the MOVING
+        tracks and the tracker's time, and the replan's time) count at the time each point
+        is reached."""
         cfg, auv = self.config, self.ctx.auv
         pts, _ = rollouts(position, psi, speeds, rates, cfg.horizon_m, cfg.n_points, drift)
         clear = point_clearance(pts, obstacles).min(axis=1)
+        if movers is not None:
+            clear = np.minimum(clear, self._mover_clearance(pts, speeds, *movers))
         # Heading is judged where the arc is after one replan period (Fox et al.: after the
         # next time interval), clearance over the whole horizon.
         first, psi_1 = rollouts(position, psi, speeds, rates, 1e-9 + speeds * cfg.replan_period, 1, drift)
@@ -166,18 +178,36 @@ class DwaPlanner:
         g = cfg.alpha * heading + cfg.beta * clearance + cfg.gamma * speeds / auv.cruise_speed
         return g, clear, clear >= cfg.admissible_clearance, pts
 
+    def _mover_clearance(self, pts: np.ndarray, speeds: np.ndarray, tracks: list, t_tracks: float,
+                         t: float) -> np.ndarray:
+        """(S,) each arc's least distance to the MOVING `tracks`' predicted discs, each point
+        at the time the arc reaches it."""
+        cfg = self.config
+        s = cfg.horizon_m * np.linspace(1.0 / cfg.n_points, 1.0, cfg.n_points)
+        out = np.full(len(pts), np.inf)
+        for u in np.unique(speeds):   # one set of times per speed
+            rows = speeds == u
+            movers = tracker.predicted_movers(tracks, t_tracks, t + s / u, cfg.track_sigma)
+            gaps, _ = tracker.mover_gaps(pts[rows], movers)                 # (G, M, n)
+            out[rows] = gaps.min(axis=(1, 2))
+        return out
+
     def plan(self, t: float, state: np.ndarray, perception, target: np.ndarray,
-             memory: DwaMemory) -> PlanResult:
+             memory: DwaMemory, tracks=None) -> PlanResult:
         cfg, auv = self.config, self.ctx.auv
         x, y, psi = (float(v) for v in state[:3])
         p = np.array([x, y])
-        obstacles = remember(memory.obstacles, perception, t, self.ctx.fence(state))
-        near = obstacles.near(p, cfg.horizon_m + cfg.clearance_cap)
+        moving = tracker.moving(tracks) if cfg.use_tracks else []
+        # A MOVING track's returns are where it is now: this scan's points, not the memory's.
+        static, now = tracker.split_returns(scan_points(perception), moving, cfg.track_margin)
+        obstacles = memory.obstacles.updated(np.concatenate([static, self.ctx.fence(state)]), t)
+        near = np.concatenate([obstacles.near(p, cfg.horizon_m + cfg.clearance_cap), now])
+        movers = (moving, tracks.t, t) if moving else None
         nearest = float(np.hypot(*(near - p).T).min()) if len(near) else math.inf
         speeds, rates = self.window(nearest)
         # The same current estimate as PGOA's (none without a velocity over ground).
         drift = predicted_drift(state, cfg.predict_current)
-        g, clear, ok, pts = self.score(p, psi, target, speeds, rates, near, drift)
+        g, clear, ok, pts = self.score(p, psi, target, speeds, rates, near, drift, movers)
         fallback = 0
         if ok.any():
             k = int(np.argmax(np.where(ok, g, -np.inf)))
