@@ -200,9 +200,41 @@ def test_encounter_metrics_by_hand():
     d = np.array([[30.0, 5.0], [20.0, 9.0], [26.0, 1.0]])
     found = metrics.encounters(t, d)
     assert found == [metrics.Encounter(0, 20.0, 1.0), metrics.Encounter(1, 1.0, 2.0)]
-    assert metrics.moving_summary(found, 25.0) == {"moving_cpa_m": 1.0, "cpa_below_ds": 2}
+    assert metrics.moving_summary(found, 25.0) == {"moving_cpa_m": 1.0, "cpa_below_ds": 2,
+                                                   "colreg_encounters": 0, "colreg_kept": 0}
     assert metrics.collision_with(1.0, found) == "moving"
     assert metrics.collision_with(0.5, found) == "static"
+
+
+def _pass(vessel_start, vessel_heading_deg, auv_offset_y):
+    """The AUV along +x at 3.5 m/s from (0, auv_offset_y), a vessel at 2 m/s from
+    `vessel_start` on `vessel_heading_deg`, for 60 s: the encounter as the metric reads it."""
+    t = np.arange(0.0, 60.0, 0.5)
+    auv = np.column_stack([3.5 * t, np.full_like(t, auv_offset_y), np.zeros_like(t), np.full_like(t, 3.5)])
+    h = math.radians(vessel_heading_deg)
+    vessel = np.column_stack([vessel_start[0] + 2.0 * math.cos(h) * t, vessel_start[1] + 2.0 * math.sin(h) * t,
+                              np.full_like(t, h)])
+    d = np.hypot(*(auv[:, :2] - vessel[:, :2]).T)[:, None]
+    return metrics.encounters(t, d, auv, vessel, sight=80.0)[0]
+
+
+def test_encounter_situation_and_rule_side_by_hand():
+    # Met head-on (from 150 m ahead on the reciprocal), it passes to port of the AUV when the
+    # AUV is offset to starboard (y < 0): port to port, Rule 14's side. Offset to port: not.
+    e = _pass((150.0, 0.0), 180.0, -30.0)
+    assert (e.situation, e.rule_side) == ("head_on", True)
+    assert _pass((150.0, 0.0), 180.0, 30.0).rule_side is False
+    # Crossing from starboard, heading north: from (105, -30) it crosses the AUV's line at
+    # 15 s, and the AUV gets to x = 105 m at 30 s, so the AUV passes astern (its CPA at 26 s
+    # with the vessel 23 m north of it). From (100, -100) it crosses at 50 s, after the AUV.
+    astern = _pass((105.0, -30.0), 90.0, 0.0)
+    assert (astern.situation, astern.rule_side) == ("crossing_starboard", True)
+    ahead = _pass((100.0, -100.0), 90.0, 0.0)
+    assert (ahead.situation, ahead.rule_side) == ("crossing_starboard", False)
+    # From port: no rule side; never within sight: no situation.
+    assert _pass((100.0, 100.0), -90.0, 0.0).rule_side is None
+    far = _pass((100.0, 500.0), 0.0, 0.0)
+    assert (far.situation, far.rule_side) == ("none", None)
 
 
 def test_moving_obstacle_defaults_are_valid():

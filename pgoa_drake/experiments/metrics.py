@@ -11,9 +11,11 @@ undefined, e.g. a start within D_s of an obstacle; the length and ratio are then
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 import numpy as np
 
+from pgoa_drake.planners.pgoa import colreg
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
 OUTCOMES = ("reached", "collision", "timeout", "stuck", "out_of_bounds")
@@ -154,24 +156,67 @@ class Encounter:
     true polygon over the episode [m] (the clearance's measure)."""
     t_cpa_s: float
     """When it happened [s]."""
+    situation: str = "none"
+    """The COLREG situation (:func:`pgoa_drake.planners.pgoa.colreg.encounter_of`, lower case)
+    when the obstacle first came within sight of the AUV: 'head_on', 'crossing_starboard',
+    'crossing_port', 'overtaking', or 'none' (never within sight, or astern)."""
+    rule_side: bool | None = None
+    """For 'head_on' and 'crossing_starboard': whether it was passed on the rule's side
+    (head-on: the vessel on the AUV's port side at the CPA, Rule 14; crossing from
+    starboard: the CPA abaft the vessel's beam, i.e. astern of it, Rule 15); else None."""
 
 
-def encounters(t: np.ndarray, distances: np.ndarray) -> list[Encounter]:
+COLREG_HEAD_ON_DEG = 22.5
+"""A vessel within this of dead ahead on a course within this of the reciprocal is met
+head-on [deg] (the default of PgoaPlannerConfig.colreg_head_on_deg)."""
+
+
+def encounters(t: np.ndarray, distances: np.ndarray, auv_poses: np.ndarray | None = None,
+               vessel_poses: np.ndarray | None = None, sight: float = math.inf) -> list[Encounter]:
     """One :class:`Encounter` per column of `distances` (N, M): the AUV's distance to each
-    moving obstacle at the times `t` (N,)."""
+    moving obstacle at the times `t` (N,). With the AUV's poses (N, >= 3) and the obstacles'
+    (N, 3 M: x, y, heading each), each gets its COLREG situation when it first came within
+    `sight` [m] (the sonar's range) and whether it was passed on the rule's side."""
     out = []
     for j in range(distances.shape[1]):
         k = int(np.argmin(distances[:, j]))
-        out.append(Encounter(j, float(distances[k, j]), float(t[k])))
+        e = Encounter(j, float(distances[k, j]), float(t[k]))
+        if auv_poses is not None and vessel_poses is not None:
+            e = _with_rule_side(e, t, distances[:, j], auv_poses, vessel_poses[:, 3 * j:3 * j + 3], k, sight)
+        out.append(e)
     return out
 
 
+def _with_rule_side(e: Encounter, t, distance, auv, vessel, k: int, sight: float) -> Encounter:
+    """`e` with its situation at first sight (its true velocity then, from the poses) and
+    the side it was passed on at its CPA (sample `k`)."""
+    seen = np.flatnonzero(distance <= sight)
+    if not len(seen) or len(t) < 2:
+        return e
+    i = int(seen[0])
+    i1 = min(i + 1, len(t) - 1)
+    i0 = i1 - 1
+    velocity = (vessel[i1, :2] - vessel[i0, :2]) / max(t[i1] - t[i0], 1e-9)
+    situation = colreg.encounter_of(auv[i, :3], vessel[i, :2], velocity, COLREG_HEAD_ON_DEG)
+    kept = None
+    if situation == colreg.Encounter.HEAD_ON:
+        bearing = math.atan2(vessel[k, 1] - auv[k, 1], vessel[k, 0] - auv[k, 0]) - auv[k, 2]
+        kept = math.sin(bearing) > 0.0                        # the vessel to port: port to port
+    elif situation == colreg.Encounter.CROSSING_STARBOARD:
+        along = np.array([math.cos(vessel[k, 2]), math.sin(vessel[k, 2])])
+        kept = float((auv[k, :2] - vessel[k, :2]) @ along) < 0.0   # abaft its beam: astern
+    return dc.replace(e, situation=situation.name.lower(), rule_side=kept)
+
+
 def moving_summary(found: list[Encounter], safety_distance: float) -> dict:
-    """``moving_cpa_m``, the least CPA over the encounters, and ``cpa_below_ds``, how many
-    had a CPA below `safety_distance`."""
+    """``moving_cpa_m``, the least CPA over the encounters; ``cpa_below_ds``, how many had a
+    CPA below `safety_distance`; ``colreg_encounters``, how many were head-on or crossing
+    from starboard, and ``colreg_kept``, how many of those were passed on the rule's side."""
     cpa = [e.cpa_m for e in found]
+    ruled = [e for e in found if e.rule_side is not None]
     return {"moving_cpa_m": min(cpa) if cpa else float("inf"),
-            "cpa_below_ds": sum(c < safety_distance for c in cpa)}
+            "cpa_below_ds": sum(c < safety_distance for c in cpa),
+            "colreg_encounters": len(ruled), "colreg_kept": sum(bool(e.rule_side) for e in ruled)}
 
 
 def collision_with(final_clearance: float, found: list[Encounter]) -> str:

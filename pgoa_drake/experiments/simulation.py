@@ -280,7 +280,8 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     encounters = []
     if built.world.moving:
         log["moving_obstacles"] = np.hstack([b.poses(log["t"]) for b in built.world.moving])
-        encounters = metrics.encounters(log["t"], per_moving)
+        encounters = metrics.encounters(log["t"], per_moving, log["state"], log["moving_obstacles"],
+                                        sight=resolved.sonar.range)
         result.update(metrics.moving_summary(encounters, resolved.auv.safety_distance))
     # The known-map oracle (docs/design.md sec 4): oracle_length_m, path_length_ratio, and
     # oracle_error (None, or why the oracle is undefined, e.g. a start within D_s).
