@@ -48,6 +48,9 @@ PLANNERS: dict[str, PlannerInfo] = {
     "pgoa_no_tracks": PlannerInfo("pgoa_no_tracks", PgoaPlannerConfig, PgoaPlanner,
                                   "PGOA with use_tracks: false (every return static, as in the paper; "
                                   "the same as pgoa where nothing is tracked)", (("use_tracks", False),)),
+    "pgoa_colreg": PlannerInfo("pgoa_colreg", PgoaPlannerConfig, PgoaPlanner,
+                               "PGOA with colreg: true (give way on the COLREG side: to starboard "
+                               "head-on, astern of a vessel crossing from starboard)", (("colreg", True),)),
     "direct": PlannerInfo("direct", DirectPlannerConfig, DirectPlanner,
                           "steers straight at the current target and ignores the sonar "
                           "(the no-avoidance reference)"),
