@@ -19,6 +19,10 @@ POSE = np.array([0.0, 0.0, math.pi / 2])    # at the origin heading north
     ((60.0, 40.0), (-2.0, 0.0), Encounter.CROSSING_STARBOARD),      # from the right, heading west
     ((-60.0, 40.0), (2.0, 0.0), Encounter.CROSSING_PORT),           # from the left, heading east
     ((0.0, 60.0), (0.0, 1.0), Encounter.OVERTAKING),                # ahead on the same course
+    ((40.0, 40.0), (1.0, 0.5), Encounter.OVERTAKING),               # moving away: the AUV 162 deg off its bow
+    # To starboard on a course 60 deg off ours, converging: the AUV is 67 deg off its bow,
+    # forward of its beam, so crossing (a test on the course alone called it overtaking).
+    ((40.0, 30.0), (-math.sqrt(3.0) / 2.0, 0.5), Encounter.CROSSING_STARBOARD),
     ((0.0, -60.0), (0.0, 4.0), Encounter.NONE),                     # astern
     ((60.0, 40.0), (0.0, 0.0), Encounter.NONE),                     # not moving
 ])

@@ -36,7 +36,7 @@ class Encounter(enum.IntEnum):
     CROSSING_PORT = 3
     """Rule 15 the other way: the AUV stands on (no side preference)."""
     OVERTAKING = 4
-    """Rule 13: the AUV comes up on a vessel ahead on a similar course and keeps clear."""
+    """Rule 13: the AUV comes up on a vessel from more than 22.5 deg abaft its beam, and keeps clear."""
 
 
 def encounter_of(pose, position, velocity, head_on_deg: float) -> Encounter:
@@ -52,7 +52,10 @@ def encounter_of(pose, position, velocity, head_on_deg: float) -> Encounter:
         return Encounter.HEAD_ON
     if abs(bearing) > math.radians(ABAFT_BEAM_DEG):
         return Encounter.NONE
-    if abs(course) <= math.radians(180.0 - ABAFT_BEAM_DEG) and abs(bearing) <= math.radians(180.0 - ABAFT_BEAM_DEG):
+    # Rule 13: the AUV overtakes when it comes up from more than 22.5 deg abaft the vessel's
+    # beam, i.e. the AUV's bearing from the vessel, off its course, exceeds 112.5 deg.
+    aspect = wrap_angle(math.atan2(pose[1] - position[1], pose[0] - position[0]) - math.atan2(velocity[1], velocity[0]))
+    if abs(aspect) > math.radians(ABAFT_BEAM_DEG):
         return Encounter.OVERTAKING
     return Encounter.CROSSING_STARBOARD if bearing < 0.0 else Encounter.CROSSING_PORT
 
