@@ -58,3 +58,16 @@ def test_every_mode_has_a_path_colour():
     from pgoa_drake.visualisation.plotting import MODE_COLOURS
 
     assert {m.name for m in Mode} <= set(MODE_COLOURS)
+
+
+@pytest.mark.parametrize("position, velocity, expected", [
+    ((0.0, 60.0), (0.0, 1.0), True),                                 # ahead on our course
+    ((40.0, 30.0), (-math.sqrt(3.0) / 2.0, 0.5), True),             # beside, 60 deg off ours, converging
+    ((60.0, 40.0), (-2.0, 0.0), False),                             # crossing at 90 deg
+    ((0.0, 60.0), (0.0, -2.0), False),                              # head-on
+    ((0.0, -60.0), (0.0, 4.0), False),                              # astern
+])
+def test_same_way_by_hand(position, velocity, expected):
+    from pgoa_drake.planners.pgoa.colreg import same_way
+
+    assert same_way(POSE, np.array(position), np.array(velocity)) is expected

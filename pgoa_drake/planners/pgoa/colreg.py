@@ -60,6 +60,24 @@ def encounter_of(pose, position, velocity, head_on_deg: float) -> Encounter:
     return Encounter.CROSSING_STARBOARD if bearing < 0.0 else Encounter.CROSSING_PORT
 
 
+SAME_WAY_DEG = 180.0 - ABAFT_BEAM_DEG
+"""A vessel within this of dead ahead on a course within this of the AUV's goes its way
+[deg] (:func:`same_way`)."""
+
+
+def same_way(pose, position, velocity) -> bool:
+    """Whether a vessel at `position` moving at `velocity` is ahead of the AUV's beam (within
+    SAME_WAY_DEG of dead ahead) and going the AUV's way (its course within SAME_WAY_DEG of the
+    AUV's heading). Wider than Rule 13's overtaking: it takes in a vessel the AUV has come to
+    run beside, which it should leave at speed, not follow (``overtake_at_cruise``)."""
+    if float(np.hypot(*velocity)) <= 0.0:
+        return False
+    bearing = wrap_angle(math.atan2(position[1] - pose[1], position[0] - pose[0]) - pose[2])
+    course = wrap_angle(math.atan2(velocity[1], velocity[0]) - pose[2])
+    limit = math.radians(SAME_WAY_DEG)
+    return bool(abs(bearing) <= limit and abs(course) <= limit)
+
+
 def give_way_point(pose, position, velocity, encounter: Encounter, offset: float) -> np.ndarray | None:
     """The point `offset` [m] from the vessel on the rule's side: to the AUV's starboard of a
     vessel met head-on, astern of one crossing from starboard; None for the other situations."""

@@ -186,11 +186,12 @@ class PgoaPlannerConfig(TrackOptions):
     """A track's course counts as known once its velocity's standard deviation is below this
     fraction of its speed."""
     overtake_at_cruise: bool = True
-    """While the AUV overtakes a tracked vessel (Rule 13's situation, :func:`colreg.encounter_of`)
-    that comes within D_s + safety_margin of its way, and no static return is that near, the
-    plan and its guidance keep the cruise speed instead of slowing to the avoidance speed
-    (issue 14, beyond the paper): at 2 m/s a vessel at 1.9 m/s is followed, never passed.
-    False: the avoidance speed, as for any obstacle."""
+    """While a tracked vessel that comes within D_s + safety_margin of the AUV's way is ahead
+    of its beam and going its way (:func:`colreg.same_way`: a vessel it overtakes, or has come
+    to run beside), and no static return is that near, the plan and its guidance keep the
+    cruise speed instead of slowing to the avoidance speed (issue 14, beyond the paper): at
+    2 m/s a vessel at 1.9 m/s is followed, never passed. False: the avoidance speed, as for
+    any obstacle."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
@@ -369,15 +370,15 @@ class PgoaPlanner:
                           mode=int(mode))
 
     def _overtaking(self, scene: Scene, static_points: np.ndarray) -> bool:
-        """With ``overtake_at_cruise``: whether a close vessel is one the AUV overtakes, and no
-        static return is within D_s + safety_margin."""
+        """With ``overtake_at_cruise``: whether a close vessel goes the AUV's way
+        (:func:`colreg.same_way`), and no static return is within D_s + safety_margin."""
         c, a = self.config, self.auv
         if not c.overtake_at_cruise or scene.movers is None:
             return False
         if len(static_points) and float(np.hypot(*(static_points - scene.pos).T).min()) < a.safety_distance + c.safety_margin:
             return False
-        return any(colreg.encounter_of(scene.pose, tr.position, tr.velocity, c.colreg_head_on_deg)
-                   == colreg.Encounter.OVERTAKING for tr, near in zip(scene.tracks, self._vessels_close(scene)) if near)
+        return any(colreg.same_way(scene.pose, tr.position, tr.velocity)
+                   for tr, near in zip(scene.tracks, self._vessels_close(scene)) if near)
 
     def _vessels_close(self, scene: Scene) -> np.ndarray:
         """(M,) bool: which moving tracks' predicted positions come within D_s + safety_margin
