@@ -5,7 +5,10 @@ Each ping's perceived obstacles (:mod:`pgoa_drake.perception.perception`) become
 :class:`Detection` s, the centroid and extent of their returns. :func:`step` predicts every
 track to the ping time, associates detections with tracks by global-nearest-neighbour on the
 Mahalanobis distance inside a chi-square gate, updates the matched tracks, starts tentative
-tracks from the detections left over, and drops tracks not seen for ``max_coast_s``.
+tracks from the detections left over, and drops tracks not seen for long enough: a
+tentative one after ``tentative_coast_s``, a static one after ``max_coast_s``, a MOVING one
+after ``moving_coast_s`` if it is predicted where the sonar could see it, else only after
+``unseen_coast_s`` (a vessel beside or behind the AUV cannot be seen; :func:`in_view`).
 
 Moving or static is decided by free space, not by the filter's velocity: the middle of the
 face the sonar sees of a large static obstacle slides along it as the AUV goes by, at
