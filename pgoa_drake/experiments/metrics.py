@@ -166,11 +166,6 @@ class Encounter:
     starboard: the CPA abaft the vessel's beam, i.e. astern of it, Rule 15); else None."""
 
 
-COLREG_HEAD_ON_DEG = 22.5
-"""A vessel within this of dead ahead on a course within this of the reciprocal is met
-head-on [deg] (the default of PgoaPlannerConfig.colreg_head_on_deg)."""
-
-
 def encounters(t: np.ndarray, distances: np.ndarray, auv_poses: np.ndarray | None = None,
                vessel_poses: np.ndarray | None = None, sight: float = math.inf) -> list[Encounter]:
     """One :class:`Encounter` per column of `distances` (N, M): the AUV's distance to each
@@ -197,7 +192,7 @@ def _with_rule_side(e: Encounter, t, distance, auv, vessel, k: int, sight: float
     i1 = min(i + 1, len(t) - 1)
     i0 = i1 - 1
     velocity = (vessel[i1, :2] - vessel[i0, :2]) / max(t[i1] - t[i0], 1e-9)
-    situation = colreg.encounter_of(auv[i, :3], vessel[i, :2], velocity, COLREG_HEAD_ON_DEG)
+    situation = colreg.encounter_of(auv[i, :3], vessel[i, :2], velocity, colreg.HEAD_ON_DEG)
     kept = None
     if situation == colreg.Encounter.HEAD_ON:
         bearing = math.atan2(vessel[k, 1] - auv[k, 1], vessel[k, 0] - auv[k, 0]) - auv[k, 2]

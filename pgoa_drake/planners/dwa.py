@@ -108,6 +108,11 @@ class DwaMemory(Immutable):
     progress: ProgressMonitor
 
 
+def arc_fractions(n_points: int) -> np.ndarray:
+    """(n_points,) where along a rollout its points lie, as fractions of its length (the last at the end)."""
+    return np.linspace(1.0 / n_points, 1.0, n_points)
+
+
 def rollouts(position, psi: float, speeds: np.ndarray, rates: np.ndarray, horizon_m: float,
              n_points: int, drift=None) -> tuple[np.ndarray, np.ndarray]:
     """Constant (u, r) arcs from the pose: points (S, n_points, 2) and final headings (S,).
@@ -117,7 +122,7 @@ def rollouts(position, psi: float, speeds: np.ndarray, rates: np.ndarray, horizo
     [m/s] each point is carried by it for the time taken to reach it (beyond Fox et al.).
     """
     horizon = np.broadcast_to(np.asarray(horizon_m, float), np.shape(speeds))
-    s = horizon[:, None] * np.linspace(1.0 / n_points, 1.0, n_points)[None, :]   # arc length (S, n)
+    s = horizon[:, None] * arc_fractions(n_points)[None, :]                      # arc length (S, n)
     kappa = rates / speeds                                               # curvature (S,)
     dpsi = kappa[:, None] * s
     small = np.abs(kappa) < 1e-9
@@ -183,7 +188,7 @@ class DwaPlanner:
         """(S,) each arc's least distance to the MOVING `tracks`' predicted discs, each point
         at the time the arc reaches it."""
         cfg = self.config
-        s = cfg.horizon_m * np.linspace(1.0 / cfg.n_points, 1.0, cfg.n_points)
+        s = cfg.horizon_m * arc_fractions(cfg.n_points)                      # as rollouts places them
         out = np.full(len(pts), np.inf)
         for u in np.unique(speeds):   # one set of times per speed
             rows = speeds == u

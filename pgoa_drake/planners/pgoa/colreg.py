@@ -22,6 +22,9 @@ from pgoa_drake.vehicle.kinematics import wrap_angle
 
 ABAFT_BEAM_DEG = 112.5
 """Rule 13: a vessel more than 22.5 deg abaft the beam is overtaking, not crossing."""
+HEAD_ON_DEG = 22.5
+"""Rule 14's "nearly ahead ... on reciprocal or nearly reciprocal courses" [deg]: the
+default of PgoaPlannerConfig.colreg_head_on_deg, and what the metrics judge by."""
 
 
 class Encounter(enum.IntEnum):
@@ -39,14 +42,19 @@ class Encounter(enum.IntEnum):
     """Rule 13: the AUV comes up on a vessel from more than 22.5 deg abaft its beam, and keeps clear."""
 
 
+def _bearing_and_course(pose, position, velocity) -> tuple[float, float]:
+    """The vessel's bearing from the AUV and its course, both relative to the AUV's heading [rad]."""
+    bearing = wrap_angle(math.atan2(position[1] - pose[1], position[0] - pose[0]) - pose[2])
+    return bearing, wrap_angle(math.atan2(velocity[1], velocity[0]) - pose[2])
+
+
 def encounter_of(pose, position, velocity, head_on_deg: float) -> Encounter:
     """The situation with a vessel at `position` moving at `velocity` (2,) [m/s], for the AUV
     at `pose` (x, y, psi). Head-on: within `head_on_deg` of dead ahead, on a course within
     `head_on_deg` of the reciprocal."""
-    bearing = wrap_angle(math.atan2(position[1] - pose[1], position[0] - pose[0]) - pose[2])
     if float(np.hypot(*velocity)) <= 0.0:
         return Encounter.NONE
-    course = wrap_angle(math.atan2(velocity[1], velocity[0]) - pose[2])
+    bearing, course = _bearing_and_course(pose, position, velocity)
     limit = math.radians(head_on_deg)
     if abs(bearing) <= limit and abs(wrap_angle(course - math.pi)) <= limit:
         return Encounter.HEAD_ON
@@ -72,8 +80,7 @@ def same_way(pose, position, velocity) -> bool:
     run beside, which it should leave at speed, not follow (``overtake_at_cruise``)."""
     if float(np.hypot(*velocity)) <= 0.0:
         return False
-    bearing = wrap_angle(math.atan2(position[1] - pose[1], position[0] - pose[0]) - pose[2])
-    course = wrap_angle(math.atan2(velocity[1], velocity[0]) - pose[2])
+    bearing, course = _bearing_and_course(pose, position, velocity)
     limit = math.radians(SAME_WAY_DEG)
     return bool(abs(bearing) <= limit and abs(course) <= limit)
 

@@ -123,6 +123,10 @@ class Observation:
     give_way_point: np.ndarray | None = None
     """With ``colreg``: the COLREG side's point of the nearest tracked vessel met head-on or
     crossing from starboard and predicted near the way; None otherwise."""
+    overtaking: bool = False
+    """With ``overtake_at_cruise``: a vessel predicted near the way goes the AUV's way
+    (:func:`~pgoa_drake.planners.pgoa.colreg.same_way`) and no static return is within D_s +
+    ``safety_margin``. Sets the speed, not the mode."""
 
 
 def starts_backtrack(mode: Mode, obs: Observation) -> bool:

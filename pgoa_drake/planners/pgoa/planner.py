@@ -33,6 +33,7 @@ from pgoa_drake.planners.base import EnvironmentType, PlanResult
 from pgoa_drake.planners.common import PlannerContext, TrackOptions, predicted_drift, scan_points
 from pgoa_drake.tracking import tracker
 from pgoa_drake.planners.pgoa import colreg, modes, prediction, program, rules
+from pgoa_drake.planners.pgoa.colreg import HEAD_ON_DEG as COLREG_HEAD_ON_DEG
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
@@ -177,7 +178,7 @@ class PgoaPlannerConfig(TrackOptions):
     """Pass tracked vessels on the COLREG side (Rules 13-15; issue 14, beyond the paper): to
     starboard of one met head-on, astern of one crossing from starboard (the GIVE_WAY mode).
     Off: the side is chosen as for a static obstacle."""
-    colreg_head_on_deg: float = 22.5
+    colreg_head_on_deg: float = COLREG_HEAD_ON_DEG
     """A vessel within this of dead ahead on a course within this of the reciprocal is met
     head-on [deg]."""
     colreg_offset: float = 20.0
@@ -288,6 +289,9 @@ class Scene:
     (:func:`pgoa_drake.tracking.tracker.predicted_movers`); None without any."""
     tracks: tuple = ()
     """The MOVING tracks `movers` predicts, in its order."""
+    n_static: int = 0
+    """`near[:n_static]` are remembered (static) returns; the rest, this scan's returns of
+    the MOVING tracks."""
 
     @property
     def pos(self) -> np.ndarray:
@@ -354,7 +358,7 @@ class PgoaPlanner:
             predicted = tracker.predicted_movers(movers, tracks.t, times, c.track_sigma)
         relevant = self._relevant_points(obstacles, pos, u)
         scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, np.concatenate([relevant, now]),
-                           perception, predicted, movers)
+                           perception, predicted, movers, n_static=len(relevant))
         mem = dc.replace(mem, nearest_at_plan=scene.nearest)
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
@@ -365,20 +369,21 @@ class PgoaPlanner:
                               mode=int(mode))
         # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
         drift = predicted_drift(state, self.config.predict_current)
-        speed = self.auv.cruise_speed if self._overtaking(scene, relevant) else self.auv.avoidance_speed
+        speed = self.auv.cruise_speed if obs.overtaking else self.auv.avoidance_speed
         return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed),
                           mode=int(mode))
 
-    def _overtaking(self, scene: Scene, static_points: np.ndarray) -> bool:
-        """With ``overtake_at_cruise``: whether a close vessel goes the AUV's way
+    def _overtaking(self, scene: Scene, close: np.ndarray) -> bool:
+        """With ``overtake_at_cruise``: whether a `close` vessel goes the AUV's way
         (:func:`colreg.same_way`), and no static return is within D_s + safety_margin."""
         c, a = self.config, self.auv
-        if not c.overtake_at_cruise or scene.movers is None:
+        if not c.overtake_at_cruise or not close.any():
             return False
-        if len(static_points) and float(np.hypot(*(static_points - scene.pos).T).min()) < a.safety_distance + c.safety_margin:
+        static = scene.near[:scene.n_static]
+        if len(static) and float(np.hypot(*(static - scene.pos).T).min()) < a.safety_distance + c.safety_margin:
             return False
         return any(colreg.same_way(scene.pose, tr.position, tr.velocity)
-                   for tr, near in zip(scene.tracks, self._vessels_close(scene)) if near)
+                   for tr, near in zip(scene.tracks, close) if near)
 
     def _vessels_close(self, scene: Scene) -> np.ndarray:
         """(M,) bool: which moving tracks' predicted positions come within D_s + safety_margin
@@ -416,11 +421,14 @@ class PgoaPlanner:
         return Decision(EnvironmentType.SIMPLE, obs.give_way_point, 0), mem
 
     @staticmethod
-    def scene(t, pose, target, near, perception, movers=None, tracks=()) -> Scene:
-        """A replan's inputs; `near` are the remembered points that matter (world frame)."""
+    def scene(t, pose, target, near, perception, movers=None, tracks=(), n_static=None) -> Scene:
+        """A replan's inputs; `near` are the remembered points that matter (world frame), the
+        first `n_static` of them static (all, unless given)."""
         pose, target = np.asarray(pose, float), np.asarray(target, float)
-        return Scene(t, pose, target, np.asarray(near, float).reshape(-1, 2), perception,
-                     rules.bearing_of(target, pose), float(np.hypot(*(target - pose[:2]))), movers, tuple(tracks))
+        near = np.asarray(near, float).reshape(-1, 2)
+        return Scene(t, pose, target, near, perception, rules.bearing_of(target, pose),
+                     float(np.hypot(*(target - pose[:2]))), movers, tuple(tracks),
+                     len(near) if n_static is None else n_static)
 
     def guide(self, mode: Mode, scene: Scene, obs: Observation, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
         """The guidance point of `mode` (its held point if it still holds), and the memory in that mode."""
@@ -491,7 +499,8 @@ class PgoaPlanner:
         obs = Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
                           n_in_zone=len(in_zone), gap=self._choose_gap(scene),
-                          give_way_point=self._give_way_point(scene, close))
+                          give_way_point=self._give_way_point(scene, close),
+                          overtaking=self._overtaking(scene, close))
         if mem.route_map is None or not blocked:
             return obs
         found = self._route_point(scene, mem.route_map, nearest)
