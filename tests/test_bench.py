@@ -528,3 +528,12 @@ def test_unwritable_out_fails_before_running(capsys, tmp_path):
     rc = main(["bench", *TINY, "--out", str(tmp_path / "afile" / "o")])
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith("error: ") and len(err.splitlines()) == 1, err
+
+
+def test_the_paper_kinds_are_found_from_any_directory(tmp_path, monkeypatch):
+    """Without ./scenarios, the repository's scenarios/ beside the package (a notebook runs
+    in notebooks/, and the Gymnasium environment takes kind='simple' from anywhere)."""
+    monkeypatch.chdir(tmp_path)
+    found = bench.scenarios_dir()
+    assert found == Path(bench.__file__).resolve().parents[3] / "scenarios"
+    assert (found / bench.KINDS["simple"]).is_file()

@@ -174,7 +174,8 @@ def scenarios_dir(given: str | None = None) -> Path:
         if not d.is_dir():
             raise BenchError(f"{given}: scenarios directory not found")
         return d
-    for d in (Path.cwd() / "scenarios", Path(__file__).resolve().parents[2] / "scenarios"):
+    beside_package = Path(__file__).resolve().parents[3] / "scenarios"   # pgoa_drake/experiments/bench/
+    for d in (Path.cwd() / "scenarios", beside_package):
         if d.is_dir():
             return d
     raise BenchError("scenarios/: not found in the current directory; pass --scenarios DIR")
