@@ -46,6 +46,21 @@ def test_the_expert_flies_the_episode_of_pgoa_run_bit_for_bit():
     flown = u.built.loggers["state"].FindLog(u.simulator.get_context()).data().T
     episode = run_episode(scenario)
     np.testing.assert_array_equal(flown, episode.log["state"])
+    summary = u.episode().metrics
+    assert summary["planner"] == episode.metrics["planner"] == "pgoa"
+    for key in ("outcome", "path_length_m", "min_clearance_m", "oracle_length_m"):
+        assert summary[key] == episode.metrics[key], key
+
+
+def test_the_episode_so_far_is_the_agents_and_running_until_it_ends():
+    env = AuvAvoidEnv(scenario=dc.replace(OPEN, duration=200.0), time_step=2.0)
+    env.reset(seed=1)
+    for _ in range(3):
+        env.step([0.0, 2.0])
+    episode = env.episode()
+    assert episode.metrics["outcome"] == "running" and episode.metrics["planner"] == "agent"
+    assert episode.log["t"][-1] == pytest.approx(6.0)
+    assert episode.metrics["path_length_m"] == pytest.approx(np.hypot(*np.diff(episode.log["state"][[0, -1], :2], axis=0)[0]), rel=1e-9)
 
 
 def test_flying_at_the_target_at_the_avoidance_speed_earns_one_a_step():

@@ -18,7 +18,8 @@ import numpy as np
 from pgoa_drake.planners.pgoa import colreg
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
-OUTCOMES = ("reached", "collision", "timeout", "stuck", "out_of_bounds")
+OUTCOMES = ("reached", "collision", "timeout", "stuck", "out_of_bounds", "running")
+"""How an episode ended; ``running``: it has not (the Gymnasium environment's episode so far)."""
 
 
 def path_length(xy: np.ndarray) -> float:

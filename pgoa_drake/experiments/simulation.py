@@ -269,9 +269,17 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     simulator.set_monitor(monitor)
     simulator.Initialize()
     simulator.AdvanceTo(resolved.duration if duration is None else duration)
-    outcome = monitor.outcome or "timeout"
-    log = collect_log(built, root)
-    wall_s = time.perf_counter() - wall_start
+    return episode_so_far(built, root, monitor.outcome or "timeout", wall_s=time.perf_counter() - wall_start,
+                          planner=_planner_label(planner_system, resolved), scenario_name=scenario_name)
+
+
+def episode_so_far(built: EpisodeDiagram, root_context, outcome: str, *, wall_s: float, planner: str,
+                   scenario_name: str | None = None) -> Episode:
+    """The Episode of `built`'s simulation up to `root_context`'s time, ended by `outcome`:
+    its log, metrics, oracle and encounters (for :func:`run_episode` and the Gymnasium
+    environment, which steps the same diagram itself)."""
+    resolved = built.scenario
+    log = collect_log(built, root_context)
     diag = log_view(PlannerDiagnostics, log, "planner_diagnostics")
     plan_ms = metrics.replan_times_ms(diag.replans, diag.plan_ms)
     clearance, per_moving = built.world.clearances(log["state"][:, :2], log["t"])
@@ -299,7 +307,7 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
             log["state"][-1, :2], turn_radius=resolved.auv.min_turn_radius, reach=resolved.sonar.range,
             body_radius=0.5 * resolved.auv.length))
     result.update(scenario=scenario_name or resolved.name,
-                  planner=_planner_label(planner_system, resolved),
+                  planner=planner,
                   seed=resolved.seed)
     return Episode(resolved, built.world, outcome, result, log, oracle_path, encounters)
 

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+import time
 
 import gymnasium
 import numpy as np
@@ -258,6 +259,7 @@ class AuvAvoidEnv(DrakeGymEnv):
         self.monitor = EpisodeMonitor(self.built, simulator.get_mutable_context())
         simulator.set_monitor(self.monitor)
         self._last = None
+        self._outcome, self._agent_steps, self._wall_start = None, 0, time.perf_counter()
         return simulator
 
     def _hold_course(self, simulator, context, seed):
@@ -310,6 +312,20 @@ class AuvAvoidEnv(DrakeGymEnv):
                 "expert_action": self.expert_action(),
                 "clearance": float(self.built.world.clearance_at(state[0], state[1], context.get_time()))}
 
+    def episode(self):
+        """The episode so far as ``pgoa run`` reports it: an
+        :class:`~pgoa_drake.experiments.simulation.Episode` with the same metrics
+        (``outcome``, ``path_length_m``, ``min_clearance_m``, ``path_length_ratio``, ...) and
+        log. Its outcome is the last step's (``running`` before the episode ends), its planner
+        the scenario's when PGOA flew every step, else ``agent``."""
+        from pgoa_drake.experiments.simulation import episode_so_far
+        from pgoa_drake.planners import planner_name
+
+        assert self.simulator, "You must call reset() first"
+        planner = "agent" if self._agent_steps else planner_name(self.built.scenario.planner)
+        return episode_so_far(self.built, self.simulator.get_context(), self._outcome or "running",
+                              wall_s=time.perf_counter() - self._wall_start, planner=planner)
+
     def expert_action(self) -> np.ndarray:
         """What PGOA (the scenario's planner and the LOS guidance) commands in the current state."""
         context = self.simulator.get_context()
@@ -347,6 +363,8 @@ class AuvAvoidEnv(DrakeGymEnv):
         truncated = not terminated and context.get_time() >= self.built.scenario.duration - 1e-9
         if truncated:
             info["outcome"] = "timeout"
+        self._outcome = info["outcome"]
+        self._agent_steps += not expert
         return observation, reward, terminated, truncated, info
 
 
