@@ -20,7 +20,7 @@ import time
 SUMMARY_KEYS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                 "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99", "wall_s",
                 "oracle_length_m", "path_length_ratio")
-MOVING_KEYS = ("moving_cpa_m", "cpa_below_ds", "colreg_encounters", "colreg_kept", "collision_with")
+MOVING_KEYS = ("moving_encounters", "moving_cpa_m", "cpa_below_ds", "colreg_encounters", "colreg_kept", "collision_with")
 """Printed too when the scenario has moving obstacles (and, for a collision, what was hit)."""
 
 

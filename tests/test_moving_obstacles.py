@@ -200,7 +200,7 @@ def test_encounter_metrics_by_hand():
     d = np.array([[30.0, 5.0], [20.0, 9.0], [26.0, 1.0]])
     found = metrics.encounters(t, d)
     assert found == [metrics.Encounter(0, 20.0, 1.0), metrics.Encounter(1, 1.0, 2.0)]
-    assert metrics.moving_summary(found, 25.0) == {"moving_cpa_m": 1.0, "cpa_below_ds": 2,
+    assert metrics.moving_summary(found, 25.0) == {"moving_encounters": 2, "moving_cpa_m": 1.0, "cpa_below_ds": 2,
                                                    "colreg_encounters": 0, "colreg_kept": 0}
     assert metrics.collision_with(1.0, found) == "moving"
     assert metrics.collision_with(0.5, found) == "static"

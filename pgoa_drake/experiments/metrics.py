@@ -205,12 +205,13 @@ def _with_rule_side(e: Encounter, t, distance, auv, vessel, k: int, sight: float
 
 
 def moving_summary(found: list[Encounter], safety_distance: float) -> dict:
-    """``moving_cpa_m``, the least CPA over the encounters; ``cpa_below_ds``, how many had a
-    CPA below `safety_distance`; ``colreg_encounters``, how many were head-on or crossing
+    """``moving_encounters``, how many there were (one per moving obstacle); ``moving_cpa_m``,
+    the least CPA over them; ``cpa_below_ds``, how many had a CPA below `safety_distance`;
+    ``colreg_encounters``, how many were head-on or crossing
     from starboard, and ``colreg_kept``, how many of those were passed on the rule's side."""
     cpa = [e.cpa_m for e in found]
     ruled = [e for e in found if e.rule_side is not None]
-    return {"moving_cpa_m": min(cpa) if cpa else float("inf"),
+    return {"moving_encounters": len(found), "moving_cpa_m": min(cpa) if cpa else float("inf"),
             "cpa_below_ds": sum(c < safety_distance for c in cpa),
             "colreg_encounters": len(ruled), "colreg_kept": sum(bool(e.rule_side) for e in ruled)}
 

@@ -13,7 +13,7 @@ from pgoa_drake.experiments.bench.stats import summarise
 METRIC_COLUMNS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
                   "aol_rad_per_m", "max_abs_heading_rate", "planner_ms_p50", "planner_ms_p99",
                   "replans", "wall_s", "oracle_length_m", "path_length_ratio", "oracle_error",
-                  "collision_first_seen_m", "collision_unavoidable", "moving_cpa_m", "cpa_below_ds",
+                  "collision_first_seen_m", "collision_unavoidable", "moving_encounters", "moving_cpa_m", "cpa_below_ds",
                   "colreg_encounters", "colreg_kept", "collision_with", "scenario")
 WORKER_COLUMNS = ("worker_pid", "worker_episode", "worker_rss_mb", "worker_rss_growth_mb")
 """The worker process, how many episodes it has run with this one, its resident memory

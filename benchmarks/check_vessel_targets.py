@@ -1,0 +1,93 @@
+"""Vessel encounters against the targets of issue 14:
+
+    python benchmarks/check_vessel_targets.py EPISODES.csv [EPISODES.csv ...] --seeds 1-10
+
+Per kind and planner: episodes, share reached, collisions (and how many with a vessel),
+encounters, how many passed closer than D_s, the least CPA, and the encounters the COLREG
+rules cover (head-on, crossing from starboard) with how many were passed on the rule's
+side. Then each planner against the targets (>= 98 % reached, 0 collisions, CPA >= D_s in
+>= 99 % of encounters, >= 95 % of the ruled encounters on the rule's side, the last meant
+for ``pgoa_colreg``) with PASS or FAIL. Rows need the ``moving_encounters`` column (bench
+tables from before it count one encounter per episode with a CPA).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections import defaultdict
+
+from pgoa_drake.config import AuvConfig
+from pgoa_drake.experiments import bench
+
+D_S = AuvConfig().safety_distance
+
+
+def _encounters(row) -> int:
+    n = row.get("moving_encounters")
+    if n is not None:
+        return int(n)
+    return 1 if row.get("moving_cpa_m") is not None and math.isfinite(row["moving_cpa_m"]) else 0
+
+
+def figures(rows: list[dict]) -> dict:
+    n = len(rows)
+    encounters = sum(_encounters(r) for r in rows)
+    cpas = [r["moving_cpa_m"] for r in rows if r.get("moving_cpa_m") is not None and math.isfinite(r["moving_cpa_m"])]
+    return {"n": n, "reached": sum(r["outcome"] == "reached" for r in rows) / n if n else float("nan"),
+            "collisions": sum(r["outcome"] == "collision" for r in rows),
+            "with_vessel": sum(r["outcome"] == "collision" and r.get("collision_with") == "moving" for r in rows),
+            "encounters": encounters, "below": sum(int(r.get("cpa_below_ds") or 0) for r in rows),
+            "least_cpa": min(cpas) if cpas else float("inf"),
+            "ruled": sum(int(r.get("colreg_encounters") or 0) for r in rows),
+            "kept": sum(int(r.get("colreg_kept") or 0) for r in rows)}
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("episodes", nargs="+", help="episodes.csv files written by pgoa bench")
+    p.add_argument("--seeds", help="only these seeds, e.g. 1001-1300")
+    args = p.parse_args(argv)
+    try:
+        rows = [r for path in args.episodes for r in bench.read_table(path)]
+        seeds = set(bench.parse_seeds(args.seeds)) if args.seeds else None
+    except OSError as e:
+        print(f"error: {e.filename}: {e.strerror}", file=sys.stderr)
+        return 2
+    except bench.BenchError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    rows = [r for r in rows if str(r["kind"]).startswith("vessel_") and (seeds is None or r["seed"] in seeds)]
+    if not rows:
+        print("error: no vessel episodes in the given tables and seeds", file=sys.stderr)
+        return 2
+    groups, planners = defaultdict(list), defaultdict(list)
+    for r in rows:
+        groups[(r["kind"], r["planner"])].append(r)
+        planners[r["planner"]].append(r)
+    print("| kind | planner | n | reached | collisions (with a vessel) | encounters | CPA < D_s | least CPA m "
+          "| COLREG-ruled | on the rule's side |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for (kind, planner), group in sorted(groups.items()):
+        f = figures(group)
+        print(f"| {kind} | {planner} | {f['n']} | {100 * f['reached']:.0f}% | {f['collisions']} ({f['with_vessel']}) "
+              f"| {f['encounters']} | {f['below']} | {f['least_cpa']:.1f} | {f['ruled']} | {f['kept']} |")
+    print()
+    print("| planner | >= 98 % reached | 0 collisions | CPA >= D_s in >= 99 % of encounters | >= 95 % on the rule's side |")
+    print("|---|---|---|---|---|")
+    for planner, group in sorted(planners.items()):
+        f = figures(group)
+        clear = 1.0 - f["below"] / f["encounters"] if f["encounters"] else float("nan")
+        kept = f["kept"] / f["ruled"] if f["ruled"] else float("nan")
+
+        def verdict(ok: bool) -> str:
+            return "PASS" if ok else "**FAIL**"
+        print(f"| {planner} | {100 * f['reached']:.1f} % {verdict(f['reached'] >= 0.98)} "
+              f"| {f['collisions']} {verdict(f['collisions'] == 0)} | {100 * clear:.1f} % {verdict(clear >= 0.99)} "
+              f"| {100 * kept:.0f} % ({f['kept']} / {f['ruled']}) {verdict(kept >= 0.95)} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
