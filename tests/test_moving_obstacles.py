@@ -292,3 +292,20 @@ def test_pgoa_passes_a_vessel_crossing_at_2_m_s_keeping_d_s(side):
     episode = run_episode(_crossing(side))
     assert episode.outcome == "reached"
     assert episode.encounters[0].cpa_m >= episode.scenario.auv.safety_distance
+
+
+# -- end to end: a vessel met head-on at 2 m/s, COLREG on (issue 14's test) --------------------
+HEAD_ON = CROSSING.replace("Y0", "1000.0").replace("HEADING", "180.0").replace("position: [1000.0", "position: [1500.0")
+
+
+def test_pgoa_with_colreg_passes_a_head_on_vessel_to_starboard_keeping_d_s():
+    # First seen 76 m ahead (its bow), closing at 5.5 m/s: the side is chosen from that first
+    # ping (Rule 14(c), colreg_in_doubt), before the tracker knows the course, and once the
+    # course is known the turn is flown at cruise speed (head_on_at_cruise: the radius is
+    # R_turn at any speed). The code of e13609a passed to port at 21.7 m (docs/results.md,
+    # Moving vessels).
+    episode = run_episode(parse_scenario(HEAD_ON + "planner: !PgoaPlannerConfig {colreg: true}\n"))
+    assert episode.outcome == "reached"
+    [meeting] = episode.encounters
+    assert meeting.situation == "head_on" and meeting.rule_side
+    assert meeting.cpa_m >= episode.scenario.auv.safety_distance

@@ -179,6 +179,38 @@ def test_a_vessel_the_auv_overtakes_is_passed_at_cruise_speed():
     assert result.guidance[-1] == scenario.auv.avoidance_speed
 
 
+def test_a_young_track_dead_ahead_is_met_as_head_on_with_colreg():
+    # Rule 14(c): a 30 m hull 75 m dead ahead, its track a ping old (TENTATIVE, no course):
+    # with colreg the planner gives way to starboard at once, at the avoidance speed (it may
+    # be crossing); once MOVING head-on with its course known, at cruise speed. A track that
+    # could not be a vessel (too big), an old static one, one beside the way, or
+    # colreg_in_doubt off gives no way.
+    from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
+
+    target = np.array([1200.0, 500.0])
+    scenario, pose, perception, tracks = _vessel_scene((590.0, 500.0), 180.0, 2.0, target)
+    head_on = tracks.tracks[0]
+    young = dc.replace(head_on, x=frozen(np.array([575.0, 500.0, 0.0, 0.0])), hits=1, votes=0,
+                       cls=TrackClass.TENTATIVE)
+
+    def plan(track, **config):
+        planner = PgoaPlanner(PgoaPlannerConfig(colreg=True, **config), scenario)
+        return planner.plan(0.0, pose, perception, target, planner.initial_memory(),
+                            tracks=tk.TrackerState((track,), 4, 0.0))
+
+    result = plan(young)
+    assert result.mode == Mode.GIVE_WAY and result.guidance[-1] == scenario.auv.avoidance_speed
+    assert result.predicted[-1, 1] < pose[1]                              # turned to starboard (-y)
+    result = plan(head_on)
+    assert result.mode == Mode.GIVE_WAY and result.guidance[-1] == scenario.auv.cruise_speed
+    assert result.predicted[-1, 1] < pose[1]
+    assert plan(head_on, head_on_at_cruise=False).guidance[-1] == scenario.auv.avoidance_speed
+    for track, config in ((dc.replace(young, extent=80.0), {}), (young, {"colreg_in_doubt": False}),
+                          (dc.replace(young, hits=80, cls=TrackClass.STATIC), {}),
+                          (dc.replace(young, x=frozen(np.array([575.0, 620.0, 0.0, 0.0]))), {})):
+        assert plan(track, **config).mode != Mode.GIVE_WAY
+
+
 def test_dwa_keeps_its_arcs_from_a_tracked_vessel_where_it_will_be():
     # The crossing scene: DWA with the track keeps the vessel's returns out of its memory and
     # judges each arc against the vessel where it will be when the arc gets there.

@@ -122,7 +122,12 @@ class Observation:
     (its passage) [m]; inf with no route."""
     give_way_point: np.ndarray | None = None
     """With ``colreg``: the COLREG side's point of the nearest tracked vessel met head-on or
-    crossing from starboard and predicted near the way; None otherwise."""
+    crossing from starboard and predicted near the way, or of a track in doubt ahead on the
+    way (Rule 14(c), ``colreg_in_doubt``); None otherwise."""
+    head_on_at_cruise: bool = False
+    """With ``colreg`` and ``head_on_at_cruise``: the give-way point is a vessel's met head-on
+    whose course is known, and no static return is within D_s + ``safety_margin``. Sets the
+    speed, not the mode."""
     overtaking: bool = False
     """With ``overtake_at_cruise``: a vessel predicted near the way goes the AUV's way
     (:func:`~pgoa_drake.planners.pgoa.colreg.same_way`) and no static return is within D_s +

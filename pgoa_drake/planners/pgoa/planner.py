@@ -186,6 +186,30 @@ class PgoaPlannerConfig(TrackOptions):
     colreg_course_std: float = 0.25
     """A track's course counts as known once its velocity's standard deviation is below this
     fraction of its speed."""
+    colreg_in_doubt: bool = True
+    """With ``colreg``, Rule 14(c) ("in any doubt ... she shall assume that it does exist"):
+    a track not yet MOVING that could be a vessel (``colreg_doubt_updates``,
+    ``colreg_doubt_extent``), within ``colreg_head_on_deg`` of dead ahead and near the way
+    to the target, is met as head-on, and passed to starboard, from the first ping that
+    sees it. A vessel first seen 80 m ahead closes at up to 5.5 m/s, so the side must be
+    chosen before the tracker can tell its course. False: such a track is a static obstacle
+    until it is MOVING with a known course."""
+    colreg_doubt_updates: int = 80
+    """A track not yet MOVING is in doubt while it has fewer updates than this [pings]: 8 s
+    at the 10 Hz ping, the tracker's longest free-space lag (a 2 m/s vessel met head-on was
+    MOVING 3 s after it was first seen, its course known a second later)."""
+    colreg_doubt_extent: float = 60.0
+    """Only a track at most this large can be a vessel in doubt [m] (issue 14's vessels are
+    5-60 m long)."""
+    head_on_at_cruise: bool = True
+    """With ``colreg``: while giving way to a vessel met head-on whose course is known, and no
+    static return is within D_s + safety_margin, keep the cruise speed instead of slowing to
+    the avoidance speed (issue 14, beyond the paper). The turning radius is R_turn at any
+    speed, so slowing only slows the turn: a vessel 30 m long at 2 m/s first seen 76 m dead
+    ahead is passed at 23.4 m at best turning away at 2 m/s, at 35.4 m at 3.5 m/s
+    (``benchmarks/head_on_turn_bound.py``). Not for a track in doubt, which may be crossing:
+    at cruise speed the AUV closes on it faster (vessel_traffic seed 23 collided). False: the
+    avoidance speed, as for any obstacle."""
     overtake_at_cruise: bool = True
     """While a tracked vessel that comes within D_s + safety_margin of the AUV's way is ahead
     of its beam and going its way (:func:`colreg.same_way`: a vessel it overtakes, or has come
@@ -233,7 +257,9 @@ class PgoaPlannerConfig(TrackOptions):
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
         "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
-        "colreg_course_std": lim.positive(10.0), "overtake_at_cruise": lim.Flag(),
+        "colreg_course_std": lim.positive(10.0), "colreg_in_doubt": lim.Flag(),
+        "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
+        "overtake_at_cruise": lim.Flag(),
         "arc_min_rate_fraction": lim.FRACTION}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
@@ -292,6 +318,8 @@ class Scene:
     n_static: int = 0
     """`near[:n_static]` are remembered (static) returns; the rest, this scan's returns of
     the MOVING tracks."""
+    in_doubt: tuple = ()
+    """Tracks not yet MOVING that could be vessels (``colreg_in_doubt``)."""
 
     @property
     def pos(self) -> np.ndarray:
@@ -358,7 +386,7 @@ class PgoaPlanner:
             predicted = tracker.predicted_movers(movers, tracks.t, times, c.track_sigma)
         relevant = self._relevant_points(obstacles, pos, u)
         scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, np.concatenate([relevant, now]),
-                           perception, predicted, movers, n_static=len(relevant))
+                           perception, predicted, movers, n_static=len(relevant), in_doubt=self._in_doubt(tracks))
         mem = dc.replace(mem, nearest_at_plan=scene.nearest)
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
@@ -369,18 +397,20 @@ class PgoaPlanner:
                               mode=int(mode))
         # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
         drift = predicted_drift(state, self.config.predict_current)
-        speed = self.auv.cruise_speed if obs.overtaking else self.auv.avoidance_speed
+        speed = self.auv.cruise_speed if obs.overtaking or obs.head_on_at_cruise else self.auv.avoidance_speed
         return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed),
                           mode=int(mode))
+
+    def _static_clear(self, scene: Scene) -> bool:
+        """No static return within D_s + safety_margin of the AUV."""
+        static = scene.near[:scene.n_static]
+        return not len(static) or float(np.hypot(*(static - scene.pos).T).min()) >= \
+            self.auv.safety_distance + self.config.safety_margin
 
     def _overtaking(self, scene: Scene, close: np.ndarray) -> bool:
         """With ``overtake_at_cruise``: whether a `close` vessel goes the AUV's way
         (:func:`colreg.same_way`), and no static return is within D_s + safety_margin."""
-        c, a = self.config, self.auv
-        if not c.overtake_at_cruise or not close.any():
-            return False
-        static = scene.near[:scene.n_static]
-        if len(static) and float(np.hypot(*(static - scene.pos).T).min()) < a.safety_distance + c.safety_margin:
+        if not self.config.overtake_at_cruise or not close.any() or not self._static_clear(scene):
             return False
         return any(colreg.same_way(scene.pose, tr.position, tr.velocity)
                    for tr, near in zip(scene.tracks, close) if near)
@@ -397,38 +427,62 @@ class PgoaPlanner:
         gaps, _ = tracker.mover_gaps(points, scene.movers)
         return gaps.min(axis=1) < self.auv.safety_distance + c.safety_margin
 
-    def _give_way_point(self, scene: Scene, close: np.ndarray) -> np.ndarray | None:
-        """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or
-        crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`)."""
+    def _in_doubt(self, tracks) -> tuple:
+        """The tracks of `tracks` (a TrackerState, or None) in doubt (``colreg_in_doubt``)."""
         c = self.config
-        if not c.colreg or not close.any():
-            return None
-        best = None
+        if not (c.colreg and c.colreg_in_doubt and c.use_tracks) or tracks is None:
+            return ()
+        return tuple(tr for tr in tracks.tracks if tr.cls != tracker.TrackClass.MOVING
+                     and tr.hits < c.colreg_doubt_updates and tr.extent <= c.colreg_doubt_extent)
+
+    def _give_way_target(self, scene: Scene, close: np.ndarray) -> tuple[np.ndarray | None, bool]:
+        """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or
+        crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`), or of the nearest
+        track in doubt ahead on the way, met as head-on (``colreg_in_doubt``); and whether
+        that vessel is met head-on with its course known. (None, False) without one."""
+        c = self.config
+        if not c.colreg:
+            return None, False
+        offset = self.auv.safety_distance + c.colreg_offset
+        # The situation is judged against the way to the target, not the momentary heading:
+        # turning away from a vessel met head-on must not end the head-on situation.
+        way = np.array([*scene.pos, scene.pose[2] + scene.target_bearing])
+        candidates = []
         for tr in (tr for tr, near in zip(scene.tracks, close) if near):
             # A course not yet known (a young track's velocity can point anywhere) gives no side.
             if math.sqrt(max(tr.P[2, 2], tr.P[3, 3])) > c.colreg_course_std * float(np.hypot(*tr.velocity)):
                 continue
-            kind = colreg.encounter_of(scene.pose, tr.position, tr.velocity, c.colreg_head_on_deg)
-            point = colreg.give_way_point(scene.pose, tr.position, tr.velocity, kind,
-                                          tr.extent + self.auv.safety_distance + c.colreg_offset)
+            candidates.append((tr, colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg), True))
+        if scene.in_doubt:
+            reach = min(scene.distance, self.auv.cruise_speed * c.step_s * c.horizon_steps)
+            end = scene.pos + reach * rules.unit(way[2])
+            for tr in scene.in_doubt:
+                ahead = abs(rules.bearing_of(tr.position, way)) <= math.radians(c.colreg_head_on_deg)
+                on_way = rules.segment_clearance(tr.position[None], scene.pos, end) < \
+                    tr.extent + self.auv.safety_distance + c.safety_margin
+                if ahead and on_way:
+                    candidates.append((tr, colreg.Encounter.HEAD_ON, False))
+        best = None
+        for tr, kind, known in candidates:
+            point = colreg.give_way_point(way, tr.position, tr.velocity, kind, tr.extent + offset)
             d = float(np.hypot(*(tr.position - scene.pos)))
             if point is not None and (best is None or d < best[0]):
-                best = (d, point)
-        return None if best is None else best[1]
+                best = (d, point, known and kind == colreg.Encounter.HEAD_ON)
+        return (None, False) if best is None else best[1:]
 
     def _give_way(self, scene: Scene, obs: Observation, mem: PgoaMemory):
         """COLREG: steer for the give-way point; the program keeps the predicted distances."""
         return Decision(EnvironmentType.SIMPLE, obs.give_way_point, 0), mem
 
     @staticmethod
-    def scene(t, pose, target, near, perception, movers=None, tracks=(), n_static=None) -> Scene:
+    def scene(t, pose, target, near, perception, movers=None, tracks=(), n_static=None, in_doubt=()) -> Scene:
         """A replan's inputs; `near` are the remembered points that matter (world frame), the
         first `n_static` of them static (all, unless given)."""
         pose, target = np.asarray(pose, float), np.asarray(target, float)
         near = np.asarray(near, float).reshape(-1, 2)
         return Scene(t, pose, target, near, perception, rules.bearing_of(target, pose),
                      float(np.hypot(*(target - pose[:2]))), movers, tuple(tracks),
-                     len(near) if n_static is None else n_static)
+                     len(near) if n_static is None else n_static, tuple(in_doubt))
 
     def guide(self, mode: Mode, scene: Scene, obs: Observation, mem: PgoaMemory) -> tuple[Decision, PgoaMemory]:
         """The guidance point of `mode` (its held point if it still holds), and the memory in that mode."""
@@ -478,6 +532,7 @@ class PgoaPlanner:
             blocked = blocked or mem.route_map.segment_blocked(pos, scene.target)
         nearest = scene.nearest
         close = self._vessels_close(scene)
+        give_way_point, head_on = self._give_way_target(scene, close)
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
             nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
@@ -499,8 +554,9 @@ class PgoaPlanner:
         obs = Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
                           n_in_zone=len(in_zone), gap=self._choose_gap(scene),
-                          give_way_point=self._give_way_point(scene, close),
-                          overtaking=self._overtaking(scene, close))
+                          give_way_point=give_way_point,
+                          overtaking=self._overtaking(scene, close),
+                          head_on_at_cruise=head_on and self.config.head_on_at_cruise and self._static_clear(scene))
         if mem.route_map is None or not blocked:
             return obs
         found = self._route_point(scene, mem.route_map, nearest)
@@ -831,7 +887,7 @@ class PgoaPlanner:
             mem = dc.replace(mem, cache=SolveCache(rates, g, t, t, inputs.goal))
             return PlanResult(g, mem, status=result.status, fallback=fallback, env_type=decision.env,
                               n_obstacles=n_obs, predicted=ro.points)
-        return self._fallback(t, pose, speed_plan, bound, near, inputs, decision, mem, n_obs)
+        return self._fallback(t, pose, speed_plan, bound, near, inputs, decision, mem, n_obs, speed)
 
     def _with_room_to_turn(self, rates, guesses, inputs, wide) -> tuple[np.ndarray, int]:
         """`rates` if its plan ends with room to turn round keeping the distance (checked
@@ -853,12 +909,13 @@ class PgoaPlanner:
             return rates, Fallback.NONE
         return options[np.flatnonzero(ok)[np.argmin(costs[ok])]], Fallback.ESCAPE_MANOEUVRE
 
-    def _fallback(self, t, pose, speed, bound, near, inputs, decision: Decision, mem: PgoaMemory, n_obs):
+    def _fallback(self, t, pose, speed, bound, near, inputs, decision: Decision, mem: PgoaMemory, n_obs,
+                  speed_cmd: float):
         """After a failed solve, in order: the previous plan if it is recent and still safe
         from here; the line of sight to the rule's guidance point if steering at it (within
         the turn-rate bound) keeps the safety distance over the horizon; and the emergency
         turn (Rule 2): of the manoeuvres (constant turns, a hard turn then straight), the one
-        that keeps the most clearance."""
+        that keeps the most clearance. Each is flown at `speed_cmd` [m/s], the solve's."""
         c, a = self.config, self.auv
         pos, psi = pose[:2], pose[2]
         n = c.horizon_steps
@@ -872,7 +929,7 @@ class PgoaPlanner:
         goal = decision.goal
         usable = goal is not None and np.all(np.isfinite(goal))
         if usable and program.clearance(rates_towards(goal, pos, psi, speed, c.step_s, n, bound), inputs) >= needed:
-            g = guidance_vector.point(goal, pos, a.avoidance_speed)
+            g = guidance_vector.point(goal, pos, speed_cmd)
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
         candidates += program.turns_then_straight(n, bound, c.turn_steps)
@@ -882,7 +939,7 @@ class PgoaPlanner:
                           else int(np.argmax(distances.min(axis=1)))]
         ro = rollout(best, pos, psi, speed, c.step_s, inputs.drift)
         g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound,
-                               a.avoidance_speed)
+                               speed_cmd)
         return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,
                           predicted=ro.points, **failed)
 
