@@ -1,6 +1,6 @@
 """Held-out figures in a current against the targets of issue 13:
 
-    python benchmarks/check_current_targets.py CURRENT/episodes.csv STILL/episodes.csv --seeds 1001-1100
+    python benchmarks/check_current_targets.py CURRENT/episodes.csv STILL/episodes.csv [STILL2/episodes.csv ...] --seeds 1001-1100
 
 CURRENT is a bench run with ``--current 0.5`` (and a ``--vehicle``), STILL the same kinds,
 planner, vehicle and seeds in still water. Per kind: episodes, share reached, collisions,
@@ -28,7 +28,7 @@ RATIO_TOLERANCE = 0.10
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("current", help="episodes.csv of the bench in a current")
-    p.add_argument("still", help="episodes.csv of the same bench in still water")
+    p.add_argument("still", nargs="+", help="episodes.csv of the same bench in still water (one or more)")
     p.add_argument("--seeds", default="1001-1300")
     p.add_argument("--planner", default="pgoa")
     args = p.parse_args(argv)
@@ -37,7 +37,7 @@ def main(argv: list[str]) -> int:
     def load(path):
         return [r for r in bench.read_table(path) if r["seed"] in seeds and r["planner"] == args.planner]
 
-    current, still = load(args.current), load(args.still)
+    current, still = load(args.current), [r for path in args.still for r in load(path)]
     shared = {(r["kind"], r["seed"]) for r in current} & {(r["kind"], r["seed"]) for r in still}
     current = [r for r in current if (r["kind"], r["seed"]) in shared]
     still = [r for r in still if (r["kind"], r["seed"]) in shared]
