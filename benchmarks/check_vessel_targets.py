@@ -50,15 +50,11 @@ def main(argv: list[str]) -> int:
     p.add_argument("--seeds", help="only these seeds, e.g. 1001-1300")
     args = p.parse_args(argv)
     try:
-        rows = [r for path in args.episodes for r in bench.read_table(path)]
-        seeds = set(bench.parse_seeds(args.seeds)) if args.seeds else None
-    except OSError as e:
-        print(f"error: {e.filename}: {e.strerror}", file=sys.stderr)
-        return 2
+        rows = bench.read_tables(args.episodes, args.seeds)
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    rows = [r for r in rows if str(r["kind"]).startswith("vessel_") and (seeds is None or r["seed"] in seeds)]
+    rows = [r for r in rows if str(r["kind"]).startswith("vessel_")]
     if not rows:
         print("error: no vessel episodes in the given tables and seeds", file=sys.stderr)
         return 2

@@ -19,18 +19,13 @@ def main(argv: list[str]) -> int:
     p.add_argument("--planners", help="only these planners, comma-separated")
     args = p.parse_args(argv)
     try:
-        rows = bench.read_table(args.episodes)
-        seeds = set(bench.parse_seeds(args.seeds)) if args.seeds else None
-    except OSError as e:
-        print(f"error: {args.episodes}: {e.strerror}", file=sys.stderr)
-        return 2
+        rows = bench.read_tables([args.episodes], args.seeds)
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     kinds = set(args.kinds.split(",")) if args.kinds else None
     planners = set(args.planners.split(",")) if args.planners else None
-    rows = [r for r in rows if (seeds is None or r["seed"] in seeds)
-            and (kinds is None or r["kind"] in kinds) and (planners is None or r["planner"] in planners)]
+    rows = [r for r in rows if (kinds is None or r["kind"] in kinds) and (planners is None or r["planner"] in planners)]
     if not rows:
         print(f"error: {args.episodes}: no episode matches the selection", file=sys.stderr)
         return 2

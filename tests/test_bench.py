@@ -537,3 +537,17 @@ def test_the_paper_kinds_are_found_from_any_directory(tmp_path, monkeypatch):
     found = bench.scenarios_dir()
     assert found == Path(bench.__file__).resolve().parents[3] / "scenarios"
     assert (found / bench.KINDS["simple"]).is_file()
+
+
+def test_read_tables_joins_files_keeps_the_seeds_and_names_a_missing_file(tmp_path):
+    rows = [{"kind": "simple", "planner": "pgoa", "seed": s, "outcome": "reached"} for s in (1, 2, 3)]
+    for name, part in (("a.csv", rows[:2]), ("b.csv", rows[2:])):
+        with open(tmp_path / name, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(part)
+    paths = [tmp_path / "a.csv", tmp_path / "b.csv"]
+    assert [r["seed"] for r in bench.read_tables(paths)] == [1, 2, 3]
+    assert [r["seed"] for r in bench.read_tables(paths, "2-3")] == [2, 3]
+    with pytest.raises(bench.BenchError, match="missing.csv: No such file"):
+        bench.read_tables([tmp_path / "missing.csv"])

@@ -7,7 +7,7 @@ import csv
 import math
 from pathlib import Path
 
-from pgoa_drake.experiments.bench.jobs import BenchError
+from pgoa_drake.experiments.bench.jobs import BenchError, parse_seeds
 from pgoa_drake.experiments.bench.stats import summarise
 
 METRIC_COLUMNS = ("outcome", "path_length_m", "grid_cost", "time_s", "min_clearance_m", "time_in_danger_frac",
@@ -60,6 +60,20 @@ def read_table(path) -> list[dict]:
 
     with open(path, newline="") as f:
         return [{k: value(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def read_tables(paths, seeds: str | None = None) -> list[dict]:
+    """The rows of the episode tables at `paths` (:func:`read_table`), only those of `seeds`
+    (a ``--seeds`` text) if given; BenchError naming the file one cannot be read (for the
+    scripts that summarise bench tables)."""
+    wanted = set(parse_seeds(seeds)) if seeds else None
+    rows = []
+    for path in paths:
+        try:
+            rows += read_table(path)
+        except OSError as e:
+            raise BenchError(f"{path}: {e.strerror}") from None
+    return [r for r in rows if wanted is None or r["seed"] in wanted]
 
 
 def episode_key(row_or_job) -> tuple:
