@@ -259,7 +259,7 @@ class AuvAvoidEnv(DrakeGymEnv):
         self.monitor = EpisodeMonitor(self.built, simulator.get_mutable_context())
         simulator.set_monitor(self.monitor)
         self._last = None
-        self._outcome, self._agent_steps, self._wall_start = None, 0, time.perf_counter()
+        self._outcome, self._agent_flew, self._wall_start = None, False, time.perf_counter()
         return simulator
 
     def _hold_course(self, simulator, context, seed):
@@ -322,7 +322,7 @@ class AuvAvoidEnv(DrakeGymEnv):
         from pgoa_drake.planners import planner_name
 
         assert self.simulator, "You must call reset() first"
-        planner = "agent" if self._agent_steps else planner_name(self.built.scenario.planner)
+        planner = "agent" if self._agent_flew else planner_name(self.built.scenario.planner)
         return episode_so_far(self.built, self.simulator.get_context(), self._outcome or "running",
                               wall_s=time.perf_counter() - self._wall_start, planner=planner)
 
@@ -364,7 +364,7 @@ class AuvAvoidEnv(DrakeGymEnv):
         if truncated:
             info["outcome"] = "timeout"
         self._outcome = info["outcome"]
-        self._agent_steps += not expert
+        self._agent_flew = self._agent_flew or not expert
         return observation, reward, terminated, truncated, info
 
 

@@ -407,10 +407,11 @@ class PgoaPlanner:
         return not len(static) or float(np.hypot(*(static - scene.pos).T).min()) >= \
             self.auv.safety_distance + self.config.safety_margin
 
-    def _overtaking(self, scene: Scene, close: np.ndarray) -> bool:
+    def _overtaking(self, scene: Scene, close: np.ndarray, static_clear: bool) -> bool:
         """With ``overtake_at_cruise``: whether a `close` vessel goes the AUV's way
-        (:func:`colreg.same_way`), and no static return is within D_s + safety_margin."""
-        if not self.config.overtake_at_cruise or not close.any() or not self._static_clear(scene):
+        (:func:`colreg.same_way`), and no static return is within D_s + safety_margin
+        (`static_clear`, :meth:`_static_clear`)."""
+        if not self.config.overtake_at_cruise or not close.any() or not static_clear:
             return False
         return any(colreg.same_way(scene.pose, tr.position, tr.velocity)
                    for tr, near in zip(scene.tracks, close) if near)
@@ -533,6 +534,7 @@ class PgoaPlanner:
         nearest = scene.nearest
         close = self._vessels_close(scene)
         give_way_point, head_on = self._give_way_target(scene, close)
+        static_clear = self._static_clear(scene)
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
             nearest >= a.safety_distance + c.safety_margin + 2.0 * a.min_turn_radius
@@ -555,8 +557,8 @@ class PgoaPlanner:
                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
                           n_in_zone=len(in_zone), gap=self._choose_gap(scene),
                           give_way_point=give_way_point,
-                          overtaking=self._overtaking(scene, close),
-                          head_on_at_cruise=head_on and self.config.head_on_at_cruise and self._static_clear(scene))
+                          overtaking=self._overtaking(scene, close, static_clear),
+                          head_on_at_cruise=head_on and self.config.head_on_at_cruise and static_clear)
         if mem.route_map is None or not blocked:
             return obs
         found = self._route_point(scene, mem.route_map, nearest)
