@@ -4,10 +4,13 @@
         --set passage_band=false --workers 2 --out compare.csv
     python benchmarks/compare_setting.py --kinds simple,dense,vortex --seeds 1-20 --current 0.5 \
         --set predict_current=true --out current.csv      # in the bench's random currents
+    python benchmarks/compare_setting.py --kinds vortex --seeds 1-30 --set emergency_rank=widest \
+        --faults navigation.drift_fraction=0.01 --without-default --out drift.csv   # pgoa bench --faults
 
-For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is and once with
-each ``--set FIELD=VALUE`` (a PgoaPlannerConfig field, or ``tracking.FIELD`` a TrackerConfig
-field of the scenarios that track; the value is read as YAML), and
+For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is (unless
+``--without-default``) and once with each ``--set FIELD=VALUE`` (a PgoaPlannerConfig
+field, or ``tracking.FIELD`` a TrackerConfig field of the scenarios that track; the value is
+read as YAML), under the bench's ``--current``, ``--vehicle`` and ``--faults``, and
 writes one row per episode to --out (CSV: kind, seed, variant, outcome, min clearance,
 path ratio, time). Prints, per kind and variant: episodes reached, episodes below
 D_s - 0.5 m, the worst clearance, and the median and 95th percentile of the path ratio.
@@ -67,16 +70,20 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True)
     ap.add_argument("--current", type=float, metavar="PEAK", help="as pgoa bench --current")
     ap.add_argument("--vehicle", metavar="MODEL", help="as pgoa bench --vehicle")
+    ap.add_argument("--faults", metavar="SECTION.FIELD=V,...", help="as pgoa bench --faults")
+    ap.add_argument("--without-default", action="store_true",
+                    help="run only the --set variants (the default's rows are already at hand)")
     args = ap.parse_args(argv)
     try:
         bench.check_conditions(args.current, args.vehicle)
+        faults = bench.parse_faults(args.faults)
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    conditions = bench.Conditions({}, args.current, args.vehicle)
+    conditions = bench.Conditions(faults, args.current, args.vehicle)
     kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     seeds = bench.parse_seeds(args.seeds)
-    variants = [("default", {})]
+    variants = [] if args.without_default else [("default", {})]
     for item in args.set:
         key, sep, value = item.partition("=")
         section, _, field = key.rpartition(".")
@@ -89,6 +96,9 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             return 2
         variants.append((item, {(section, field): yaml.safe_load(value)}))
+    if not variants:
+        print("error: --without-default: give at least one --set", file=sys.stderr)
+        return 2
     # The bench's own jobs and pool (workers replaced every few episodes: pydrake never
     # frees a system), once per variant.
     jobs = bench.make_jobs(kinds, ["pgoa"], seeds, bench.scenarios_dir(None))
