@@ -56,13 +56,15 @@ def return_polyline(points: np.ndarray, d_b: float) -> tuple[np.ndarray, np.ndar
 
 
 def segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance of `points` to the pieces a-b, all broadcast together (..., 2) -> (...)."""
-    ab = b - a
-    length2 = np.maximum((ab * ab).sum(axis=-1), 1e-12)
-    ap = points - a
-    s = np.clip((ap * ab).sum(axis=-1) / length2, 0.0, 1.0)
-    foot = a + s[..., None] * ab
-    return np.sqrt(((points - foot) ** 2).sum(axis=-1))
+    """Distance of `points` to the pieces a-b, all broadcast together (..., 2) -> (...).
+    Written out per coordinate: on the few dozen pieces of a ping, a sum over the last axis
+    costs more than the arithmetic."""
+    px, py, ax, ay = points[..., 0], points[..., 1], a[..., 0], a[..., 1]
+    abx, aby = b[..., 0] - ax, b[..., 1] - ay
+    length2 = np.maximum(abx * abx + aby * aby, 1e-12)
+    s = np.clip(((px - ax) * abx + (py - ay) * aby) / length2, 0.0, 1.0)
+    dx, dy = px - (ax + s * abx), py - (ay + s * aby)
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def distances_to_polyline(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -88,33 +90,47 @@ def confirmed(points: np.ndarray, ranges: np.ndarray, history: np.ndarray, d_b: 
     keep = ~np.isnan(points[:, 0])
     if not keep.any():
         return keep
+    n = len(points)
+    history = np.asarray(history, float).reshape(-1, n, 2)
+    if any(not np.isfinite(previous).any() for previous in history):   # not yet filled: nothing confirms
+        return np.zeros_like(keep)
     beams = np.flatnonzero(keep)
     tol = tolerances(ranges[beams], distance, range_fraction)
-    n = len(points)
+    out = np.zeros_like(keep)
+    # Most returns are confirmed by their own beam's return in every previous ping (a
+    # surface moves a fraction of a metre between pings): settle those first, and measure
+    # the rest against every candidate. The same-beam return is one of those candidates, so
+    # the answer is the same.
+    dx = points[beams, 0] - history[:, beams, 0]
+    dy = points[beams, 1] - history[:, beams, 1]
+    settled = (np.sqrt(dx * dx + dy * dy) <= tol).all(axis=0)
+    out[beams[settled]] = True
+    if settled.all():
+        return out
+    beams, tol = beams[~settled], tol[~settled]
     offsets = np.arange(-(beam_window + MAX_LINK_SPAN), beam_window + 1)
     start = beams[:, None] + offsets[None, :]                               # (m, K) candidate beams
     inside = (start >= 0) & (start < n)
     start = np.clip(start, 0, n - 1)
     here = points[beams][:, None, :]
-    ok = np.ones(len(beams), bool)
-    for previous in history:
-        if not np.isfinite(previous).any():         # not yet filled: nothing confirms
-            return np.zeros_like(keep)
+    # Every previous ping at once: (k, m, K) candidates.
+    joined = np.full((len(history), n), -1)
+    for h, previous in enumerate(history):
         returning, linked = links(previous, d_b)
-        joined = np.full(n, -1)
-        joined[returning[:-1][linked]] = returning[1:][linked]
-        a = previous[start]                                                 # (m, K, 2)
-        has = inside & ~np.isnan(a[..., 0])
-        a = np.where(has[..., None], a, 0.0)
-        point_ok = has & (np.abs(offsets) <= beam_window)[None, :]
-        to = joined[start]
-        link_ok = has & (to >= 0) & (offsets <= beam_window)[None, :] & (to >= beams[:, None] - beam_window)
-        b = np.where(link_ok[..., None], previous[np.maximum(to, 0)], a)
-        d = np.minimum(np.where(point_ok, segment_distances(here, a, a), np.inf),
-                       np.where(link_ok, segment_distances(here, a, b), np.inf))
-        ok &= d.min(axis=1) <= tol
-    out = np.zeros_like(keep)
-    out[beams[ok]] = True
+        joined[h, returning[:-1][linked]] = returning[1:][linked]
+    a = history[:, start]                                                   # (k, m, K, 2)
+    has = inside & ~np.isnan(a[..., 0])
+    a = np.where(has[..., None], a, 0.0)
+    point_ok = has & (np.abs(offsets) <= beam_window)
+    to = joined[:, start]
+    link_ok = has & (to >= 0) & (offsets <= beam_window) & (to >= beams[:, None] - beam_window)
+    rows = np.arange(len(history))[:, None, None]
+    b = np.where(link_ok[..., None], history[rows, np.maximum(to, 0)], a)
+    # The distance to a return alone is segment_distances(here, a, a), bit for bit, made cheaper.
+    dx, dy = here[..., 0] - a[..., 0], here[..., 1] - a[..., 1]
+    d = np.minimum(np.where(point_ok, np.sqrt(dx * dx + dy * dy), np.inf),
+                   np.where(link_ok, segment_distances(here, a, b), np.inf))
+    out[beams[(d.min(axis=2) <= tol).all(axis=0)]] = True
     return out
 
 
