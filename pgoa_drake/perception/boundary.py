@@ -50,10 +50,13 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 
 def local_bearings(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Bearing of each point relative to the heading [rad], CCW positive."""
-    dx = points[:, 0] - pose[0]
-    dy = points[:, 1] - pose[1]
-    c, s = np.cos(pose[2]), np.sin(pose[2])
+    """Bearing of each point (m, 2) relative to the heading of `pose` (3,) [rad], CCW
+    positive: (m,); or from each of several poses (..., 3), broadcast: (..., m)."""
+    pose = np.asarray(pose)
+    dx = points[:, 0] - pose[..., 0:1] if pose.ndim > 1 else points[:, 0] - pose[0]
+    dy = points[:, 1] - pose[..., 1:2] if pose.ndim > 1 else points[:, 1] - pose[1]
+    heading = pose[..., 2:3] if pose.ndim > 1 else pose[2]
+    c, s = np.cos(heading), np.sin(heading)
     return np.arctan2(c * dy - s * dx, c * dx + s * dy)
 
 

@@ -38,6 +38,7 @@ Pure numpy; no Drake.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses as dc
 import enum
 import math
@@ -130,28 +131,47 @@ def in_free_space(points: np.ndarray, ping: Ping, offsets: np.ndarray, max_range
     """Which world `points` (m, 2) `ping` looked through: inside its fan, with both beams
     either side of the point's bearing reaching more than `margin` beyond it (and the point
     more than `margin` inside the sonar's range)."""
-    d = np.asarray(points, float) - ping.pose[:2]
-    rho = np.hypot(d[:, 0], d[:, 1])
-    bearing = local_bearings(points, ping.pose)
+    return in_free_space_of_any(points, (ping,), offsets, max_range, margin)
+
+
+def in_free_space_of_any(points: np.ndarray, pings, offsets: np.ndarray, max_range: float,
+                         margin: float) -> np.ndarray:
+    """Which world `points` (m, 2) any of `pings` looked through (:func:`in_free_space`),
+    all the pings at once."""
+    pts = np.asarray(points, float)
+    if not len(pings):
+        return np.zeros(len(pts), bool)
+    pose = np.array([p.pose for p in pings])                            # (L, 3)
+    rho = np.hypot(pts[:, 0] - pose[:, 0:1], pts[:, 1] - pose[:, 1:2])  # (L, m)
+    bearing = local_bearings(pts, pose)
     n = len(offsets)
     k = (offsets[0] - bearing) / (offsets[0] - offsets[-1]) * (n - 1)   # fractional beam, 0 = leftmost
     lo = np.floor(k).astype(int)
     inside = (lo >= 0) & (lo < n - 1)
     lo = np.minimum(np.maximum(lo, 0), n - 2)
-    reach = np.minimum(ping.reach[lo], ping.reach[lo + 1])
-    return inside & (rho + margin < reach) & (rho + margin < max_range)
+    reaches = np.array([p.reach for p in pings])
+    rows = np.arange(len(pings))[:, None]
+    reach = np.minimum(reaches[rows, lo], reaches[rows, lo + 1])
+    return (inside & (rho + margin < reach) & (rho + margin < max_range)).any(axis=0)
 
 
-def _lagged(times: np.ndarray, t: float, lags) -> list[int]:
-    """Indices of the times nearest t - lag for each of `lags`, each if within half its lag
-    (sorted, without repeats)."""
-    if not len(times):
-        return []
-    lags = np.asarray(lags, float)
-    gap = np.abs(times[None, :] - (t - lags)[:, None])        # (L, S)
-    k = np.argmin(gap, axis=1)
-    ok = gap[np.arange(len(lags)), k] <= 0.5 * lags
-    return sorted(set(k[ok].tolist()))
+def _lagged(times, t: float, lags) -> list[int]:
+    """Indices of the `times` (ascending) nearest t - lag for each of `lags`, each if within
+    half its lag (sorted, without repeats; the first of equally near ones)."""
+    picked = set()
+    n = len(times)
+    for lag in lags:
+        goal = t - lag
+        k = bisect.bisect_left(times, goal)
+        if k == n or (k > 0 and abs(times[k - 1] - goal) <= abs(times[k] - goal)):
+            k -= 1
+        if k < 0:
+            continue
+        while k > 0 and times[k - 1] == times[k]:
+            k -= 1
+        if abs(times[k] - goal) <= 0.5 * lag:
+            picked.add(k)
+    return sorted(picked)
 
 
 def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: float, offsets, max_range: float,
@@ -167,17 +187,14 @@ def _free_counts(views: list, pings: tuple[Ping, ...], ping: Ping | None, t: flo
     sizes = np.array([len(p) for p in points])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     every = np.concatenate(points)
-    free = np.zeros(len(every), bool)
-    ping_times = np.array([p.t for p in pings])
-    for k in _lagged(ping_times, t, config.free_lags_s):
-        free |= in_free_space(every, pings[k], offsets, max_range, config.free_margin)
+    lagged = [pings[k] for k in _lagged([p.t for p in pings], t, config.free_lags_s)]
+    free = in_free_space_of_any(every, lagged, offsets, max_range, config.free_margin)
     counts = np.add.reduceat(free.astype(int), starts) if len(every) else counts
     if ping is not None:
         old, owner = [], []
         for v, (seen, _) in enumerate(views):
             if seen:
-                times = np.array([e[0] for e in seen])
-                for k in _lagged(times, t, config.free_lags_s):
+                for k in _lagged([e[0] for e in seen], t, config.free_lags_s):
                     old.append(seen[k][1])
                     owner.append(v)
         if old:
@@ -243,24 +260,35 @@ def transition(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
 
 def predict(x: np.ndarray, P: np.ndarray, dt: float, accel_std: float, model=None) -> tuple[np.ndarray, np.ndarray]:
     """Constant-velocity prediction over `dt` [s] with white-acceleration process noise
-    (`model`: :func:`transition`'s (F, Q) for this dt, if already made)."""
+    (`model`: :func:`transition`'s (F, Q) for this dt, if already made), of one track (x (4,),
+    P (4, 4)) or of many at once (x (T, 4), P (T, 4, 4)): the same arithmetic either way."""
     F, Q = transition(dt, accel_std) if model is None else model
-    return F @ x, F @ P @ F.T + Q
+    return (F @ np.asarray(x)[..., None])[..., 0], F @ P @ F.T + Q
 
 
-def innovation(x: np.ndarray, P: np.ndarray, z: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:
-    """The innovation y = z - H x and its covariance S = H P H^T + r^2 I (H picks the position)."""
-    return np.asarray(z, float) - x[:2], P[:2, :2] + (r * r) * np.eye(2)
+_EYE2, _EYE4 = frozen(np.eye(2)), frozen(np.eye(4))
 
 
-def update(x: np.ndarray, P: np.ndarray, z: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:
-    """Kalman update with a position measurement `z` of standard deviation `r` [m] (Joseph form)."""
+def innovation(x: np.ndarray, P: np.ndarray, z: np.ndarray, r) -> tuple[np.ndarray, np.ndarray]:
+    """The innovation y = z - H x and its covariance S = H P H^T + r^2 I (H picks the
+    position), of one track or of many (as :func:`update`)."""
+    r2 = np.square(r)[..., None, None]
+    return np.asarray(z, float) - x[..., :2], P[..., :2, :2] + r2 * _EYE2
+
+
+def update(x: np.ndarray, P: np.ndarray, z: np.ndarray, r) -> tuple[np.ndarray, np.ndarray]:
+    """Kalman update with a position measurement `z` of standard deviation `r` [m] (Joseph
+    form), of one track (x (4,), P (4, 4), z (2,), r) or of many at once (x (T, 4),
+    P (T, 4, 4), z (T, 2), r (T,)): the same arithmetic either way."""
     y, S = innovation(x, P, z, r)
-    inv = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / (S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0])
-    K = P[:, :2] @ inv
-    IKH = np.eye(4)
-    IKH[:, :2] -= K
-    return x + K @ y, IKH @ P @ IKH.T + (r * r) * (K @ K.T)
+    det = S[..., 0, 0] * S[..., 1, 1] - S[..., 0, 1] * S[..., 1, 0]
+    inv = np.stack([np.stack([S[..., 1, 1], -S[..., 0, 1]], axis=-1),
+                    np.stack([-S[..., 1, 0], S[..., 0, 0]], axis=-1)], axis=-2) / det[..., None, None]
+    K = P[..., :, :2] @ inv
+    IKH = np.broadcast_to(_EYE4, P.shape).copy()
+    IKH[..., :, :2] -= K
+    KT = np.swapaxes(K, -1, -2)
+    return x + (K @ y[..., None])[..., 0], IKH @ P @ np.swapaxes(IKH, -1, -2) + np.square(r)[..., None, None] * (K @ KT)
 
 
 def _measurement_std(d: Detection, config: TrackerConfig) -> float:
@@ -328,20 +356,23 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     itself (:func:`ping_of`) and the beams' `offsets`, it is kept for the free-space test
     of later pings; without, moving and static are told by the filter's velocity alone."""
     dt = max(0.0, t - state.t)
-    model = transition(dt, config.accel_std) if state.tracks else None   # the same for every track
-    predicted = [(tr, *predict(tr.x, tr.P, dt, config.accel_std, model)) for tr in state.tracks]
+    predicted = []
+    if state.tracks:   # every track at once
+        X, P_all = predict(np.array([tr.x for tr in state.tracks]), np.array([tr.P for tr in state.tracks]), dt,
+                           config.accel_std)
+        predicted = [(tr, X[i], P_all[i]) for i, tr in enumerate(state.tracks)]
     # Gated pairs, nearest first (squared Mahalanobis distance).
     pairs = []
     if predicted and found:
         centres = np.array([d.centre for d in found])                       # (J, 2)
-        r2 = np.array([_measurement_std(d, config) for d in found]) ** 2    # (J,)
-        for i, (tr, x, P) in enumerate(predicted):
-            # S = P_pp + r^2 I for every detection at once, inverted in closed form (2 x 2).
-            y = centres - x[:2]
-            a, b, c = P[0, 0] + r2, P[0, 1], P[1, 1] + r2
-            m2 = (c * y[:, 0] ** 2 - 2.0 * b * y[:, 0] * y[:, 1] + a * y[:, 1] ** 2) / (a * c - b * b)
-            near = (m2 <= config.gate) | (np.hypot(y[:, 0], y[:, 1]) <= config.gate_min_m)
-            pairs += [(float(m2[j]), i, int(j)) for j in np.flatnonzero(near)]
+        stds = np.array([_measurement_std(d, config) for d in found])     # (J,)
+        r2 = stds ** 2
+        # S = P_pp + r^2 I for every track and detection at once, inverted in closed form (2 x 2).
+        y = centres[None, :, :] - X[:, None, :2]                            # (T, J, 2)
+        a, b, c = P_all[:, 0, 0, None] + r2, P_all[:, 0, 1, None], P_all[:, 1, 1, None] + r2
+        m2 = (c * y[..., 0] ** 2 - 2.0 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / (a * c - b * b)
+        near = (m2 <= config.gate) | (np.hypot(y[..., 0], y[..., 1]) <= config.gate_min_m)
+        pairs = [(float(m2[i, j]), int(i), int(j)) for i, j in zip(*np.nonzero(near))]
     pairs.sort()
     track_of, detection_of_track = {}, {}
     for _, i, j in pairs:
@@ -354,6 +385,12 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     order = sorted(voting)
     moved = dict(zip(order, _free_counts([(predicted[i][0].seen, found[voting[i]]) for i in order], state.pings,
                                          ping, t, offsets, max_range, config)))
+    # Every matched track's update at once.
+    matched = sorted(detection_of_track)
+    if matched:
+        js = [detection_of_track[i] for i in matched]
+        X_up, P_up = update(X[matched], P_all[matched], centres[js], stds[js])
+        updated = {i: (X_up[k], P_up[k]) for k, i in enumerate(matched)}
     tracks = []
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
@@ -363,7 +400,7 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
                 tracks.append(dc.replace(tr, x=frozen(x), P=frozen(P)))
             continue
         d = found[j]
-        x, P = update(x, P, d.centre, _measurement_std(d, config))
+        x, P = updated[i]
         votes = tr.votes
         extent = max(tr.extent, d.extent) if not d.clipped else tr.extent
         seen = tr.seen
