@@ -112,6 +112,8 @@ def main(argv=None) -> int:
             for row in bench.run_jobs(jobs, workers=args.workers, progress=sys.stderr, runner=runner):
                 rows.append(dict(row, variant=name))
                 writer.writerow(rows[-1])
+                if row.get("outcome") == "error":   # counted as not reached; say why
+                    print(f"\n{row['kind']} {row['seed']} {name}: {row.get('error')}", file=sys.stderr)
             f.flush()
     _summary(rows, bench.episode_scenario(kinds[0], seeds[0]).auv.safety_distance)
     return 0

@@ -1,0 +1,34 @@
+"""benchmarks/compare_setting.py: its variants, its bench conditions and its bad input."""
+
+import csv
+import sys
+from pathlib import Path
+
+# Imported by name (not from a file spec): the bench's worker processes unpickle the
+# script's scenario function, so they must be able to import its module too.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import compare_setting  # noqa: E402
+
+
+def test_a_variant_alone_runs_under_the_bench_faults(tmp_path, capsys):
+    out = tmp_path / "rows.csv"
+    code = compare_setting.main(["--kinds", "simple", "--seeds", "1", "--set", "emergency_rank=widest",
+                                 "--faults", "navigation.drift_fraction=0.005", "--without-default",
+                                 "--workers", "1", "--out", str(out)])
+    assert code == 0
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["kind"], r["seed"], r["variant"]) for r in rows] == [("simple", "1", "emergency_rank=widest")]
+    assert rows[0]["outcome"] == "reached"
+    assert "emergency_rank=widest" in capsys.readouterr().out
+
+
+def test_bad_settings_and_faults_get_one_line_and_exit_2(tmp_path, capsys):
+    out = tmp_path / "rows.csv"
+    common = ["--kinds", "simple", "--seeds", "1", "--out", str(out)]
+    for extra, message in ((["--without-default"], "give at least one --set"),
+                           (["--set", "no_such_field=1"], "not a PgoaPlannerConfig field"),
+                           (["--set", "emergency_rank=widest", "--faults", "sonar.bogus=1"], "no field 'bogus'")):
+        assert compare_setting.main(common + extra) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and message in err and err.count("\n") == 1
+    assert not out.exists()
