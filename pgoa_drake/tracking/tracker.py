@@ -210,12 +210,28 @@ def detection_of(points: np.ndarray, first_beam: int, last_beam: int, ranges: np
     and their `ranges`. Its centre is the midpoint of its first and last returns: the
     middle of the face the sonar sees, which moves with the obstacle wherever it is in the
     fan (the mean of the returns leans towards the middle of the fan, where beams are denser)."""
-    pts = np.asarray(points, float)
-    centre = 0.5 * (pts[0] + pts[-1])
-    extent = float(np.hypot(*(pts - centre).T).max())
-    clipped = (first_beam < config.edge_beams or last_beam > n_beams - 1 - config.edge_beams
-               or bool((np.asarray(ranges) > config.range_fraction * max_range).any()))
-    return Detection(frozen(centre), extent, bool(clipped), frozen(pts))
+    return detections_of([points], [first_beam], [last_beam], [ranges], n_beams, max_range, config)[0]
+
+
+def detections_of(points: list, first_beams: list, last_beams: list, ranges: list, n_beams: int,
+                  max_range: float, config: TrackerConfig) -> list[Detection]:
+    """:func:`detection_of` for several obstacles at once (each one's points, first and last
+    beam, and ranges)."""
+    if not points:
+        return []
+    sizes = np.array([len(p) for p in points])
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    every = np.concatenate(points).astype(float, copy=False)
+    centres = 0.5 * (every[starts] + every[starts + sizes - 1])
+    off = every - np.repeat(centres, sizes, axis=0)
+    extents = np.maximum.reduceat(np.hypot(off[:, 0], off[:, 1]), starts)
+    far = np.logical_or.reduceat(np.concatenate(ranges) > config.range_fraction * max_range, starts)
+    out = []
+    for k, pts in enumerate(points):
+        clipped = (first_beams[k] < config.edge_beams or last_beams[k] > n_beams - 1 - config.edge_beams
+                   or bool(far[k]))
+        out.append(Detection(frozen(centres[k]), float(extents[k]), bool(clipped), frozen(np.asarray(pts, float))))
+    return out
 
 
 def _groups(obstacles, merge_distance: float) -> list[list[int]]:
@@ -237,12 +253,10 @@ def detections(perception, n_beams: int, max_range: float, config: TrackerConfig
     """The detections of one :class:`~pgoa_drake.perception.perception.Perception`: its
     obstacles, neighbours within ``merge_distance`` joined."""
     obs = perception.obstacles
-    out = []
-    for group in _groups(obs, config.merge_distance):
-        parts = [obs[i] for i in group]
-        out.append(detection_of(np.concatenate([o.points for o in parts]), parts[0].first_beam, parts[-1].last_beam,
-                                np.concatenate([o.ranges for o in parts]), n_beams, max_range, config))
-    return out
+    groups = _groups(obs, config.merge_distance)
+    return detections_of([np.concatenate([obs[i].points for i in g]) for g in groups],
+                         [obs[g[0]].first_beam for g in groups], [obs[g[-1]].last_beam for g in groups],
+                         [np.concatenate([obs[i].ranges for i in g]) for g in groups], n_beams, max_range, config)
 
 
 # -- the constant-velocity filter ------------------------------------------------------------------
