@@ -9,10 +9,10 @@
 
 For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is (unless
 ``--without-default``) and once with each ``--set FIELD=VALUE`` (a PgoaPlannerConfig
-field, or ``tracking.FIELD`` a TrackerConfig field of the scenarios that track; the value is
-read as YAML), under the bench's ``--current``, ``--vehicle`` and ``--faults``, and
-writes one row per episode to --out (CSV: kind, seed, variant, outcome, min clearance,
-path ratio, time). Prints, per kind and variant: episodes reached, episodes below
+field, ``tracking.FIELD`` a TrackerConfig field of the scenarios that track, or
+``guidance.FIELD`` a LosConfig field; the value is read as YAML), under the bench's
+``--current``, ``--vehicle`` and ``--faults``, and writes one row per episode to --out
+(CSV: kind, seed, variant, outcome, min clearance, path ratio, time). Prints, per kind and variant: episodes reached, episodes below
 D_s - 0.5 m, the worst clearance, and the median and 95th percentile of the path ratio.
 Use tuning seeds (1-100) only: held-out seeds are for reporting (docs/results.md).
 """
@@ -27,14 +27,14 @@ import sys
 
 import yaml
 
-from pgoa_drake.config import TrackerConfig
+from pgoa_drake.config import LosConfig, TrackerConfig
 from pgoa_drake.experiments import bench
 from pgoa_drake.experiments.bench.episode import conditioned_job_scenario, job_scenario, run_job
 from pgoa_drake.experiments.bench.stats import episode_figures
 from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
 
 
-SECTIONS = {"": PgoaPlannerConfig, "tracking": TrackerConfig}
+SECTIONS = {"": PgoaPlannerConfig, "tracking": TrackerConfig, "guidance": LosConfig}
 """--set's prefixes: the scenario section a field belongs to ('' the planner's)."""
 
 
@@ -92,8 +92,8 @@ def main(argv=None) -> int:
             return 2
         config = SECTIONS.get(section)
         if config is None or field not in {f.name for f in dc.fields(config)}:
-            print(f"error: --set: {key}: not a PgoaPlannerConfig field, nor tracking.FIELD of TrackerConfig",
-                  file=sys.stderr)
+            print(f"error: --set: {key}: not a PgoaPlannerConfig field, nor tracking.FIELD of TrackerConfig "
+                  f"or guidance.FIELD of LosConfig", file=sys.stderr)
             return 2
         variants.append((item, {(section, field): yaml.safe_load(value)}))
     if not variants:
