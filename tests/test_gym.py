@@ -178,3 +178,17 @@ def test_an_action_outside_the_box_is_clipped_to_it():
     source = env.built.systems["command_source"]
     ctx = source.GetMyContextFromRoot(env.simulator.get_context())
     assert source.GetOutputPort("speed_cmd").Eval(ctx)[0] == env.action_space.high[1] == 5.0
+
+
+def test_a_reset_lets_the_last_episodes_systems_go():
+    import gc
+    import weakref
+    env = AuvAvoidEnv(scenario=OPEN)
+    env.reset(seed=1)
+    env.step(np.array([0.0, 2.0]))
+    last = [weakref.ref(s) for s in env.built.systems.values()]
+    assert {"observation", "command_source", "image", "planner"} <= set(env.built.systems)
+    env.reset(seed=2)
+    gc.collect()
+    assert [r for r in last if r() is not None] == []
+    env.close()

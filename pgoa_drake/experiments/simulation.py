@@ -28,6 +28,7 @@ from pgoa_drake.sensing.sonar import beam_offsets
 from pgoa_drake.planners import make_planner, planner_name
 from pgoa_drake.experiments.signals import AuvState, MissionStatus, PlannerDiagnostics, log_view
 from pgoa_drake.experiments.scenario import Scenario, obstacle_polygon, resolve_scenario
+from pgoa_drake.systems import lifetime
 from pgoa_drake.systems.auv_plant import AuvPlant
 from pgoa_drake.systems.dvl import DopplerVelocityLog
 from pgoa_drake.systems.forward_looking_sonar import ForwardLookingSonar
@@ -259,7 +260,12 @@ class Episode:
 
 def run_episode(scenario: Scenario, *, duration: float | None = None, planner_system=None,
                 scenario_name: str | None = None) -> Episode:
-    """Resolve `scenario`, build its diagram, simulate until it ends, return the Episode."""
+    """Resolve `scenario`, build its diagram, simulate until it ends, return the Episode.
+
+    The systems it built are released once the episode is read (pydrake would otherwise keep
+    them, 3.2 MB an episode, for the life of the process: :mod:`pgoa_drake.systems.lifetime`).
+    A `planner_system` passed in is not: it stays the caller's, and keeps its Diagram alive.
+    """
     wall_start = time.perf_counter()
     resolved = resolve_scenario(scenario)
     built = build_diagram(resolved, planner_system=planner_system)
@@ -269,8 +275,12 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     simulator.set_monitor(monitor)
     simulator.Initialize()
     simulator.AdvanceTo(resolved.duration if duration is None else duration)
-    return episode_so_far(built, root, monitor.outcome or "timeout", wall_s=time.perf_counter() - wall_start,
-                          planner=_planner_label(planner_system, resolved), scenario_name=scenario_name)
+    episode = episode_so_far(built, root, monitor.outcome or "timeout", wall_s=time.perf_counter() - wall_start,
+                             planner=_planner_label(planner_system, resolved), scenario_name=scenario_name)
+    # pydrake would keep every system of this run for the life of the process otherwise; a
+    # planner_system the caller passed in stays the caller's.
+    lifetime.release(s for s in built.systems.values() if s is not planner_system)
+    return episode
 
 
 def episode_so_far(built: EpisodeDiagram, root_context, outcome: str, *, wall_s: float, planner: str,

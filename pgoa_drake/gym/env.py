@@ -48,6 +48,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from pgoa_drake.experiments.signals import AuvState
 from pgoa_drake.vehicle.kinematics import sanitize_commands, wrap_angle
+from pgoa_drake.systems.lifetime import release, weak_calc
 
 ARRIVAL_REWARD = 10.0
 """Default reward for reaching the last target (about ten steps of full progress)."""
@@ -72,7 +73,7 @@ class AgentObservation(LeafSystem):
         self.DeclareVectorInputPort("ranges", n)
         self.DeclareVectorInputPort("target", 2)
         self.DeclareVectorInputPort("heading_rate", 1)
-        self.DeclareVectorOutputPort("observation", n + 4, self._calc)
+        self.DeclareVectorOutputPort("observation", n + 4, weak_calc(self._calc))
 
     def _calc(self, context, output):
         s = AuvState(self.get_input_port(0).Eval(context))
@@ -98,8 +99,14 @@ class CommandSource(LeafSystem):
         self.DeclareVectorInputPort("action", 2)
         self.DeclareVectorInputPort("expert", 2)
         self.DeclareVectorInputPort("use_expert", 1)
-        self.DeclareVectorOutputPort("heading_rate_cmd", 1, lambda c, o: o.SetFromVector(self._pick(c)[:1]))
-        self.DeclareVectorOutputPort("speed_cmd", 1, lambda c, o: o.SetFromVector(self._pick(c)[1:]))
+        self.DeclareVectorOutputPort("heading_rate_cmd", 1, weak_calc(self._calc_heading_rate))
+        self.DeclareVectorOutputPort("speed_cmd", 1, weak_calc(self._calc_speed))
+
+    def _calc_heading_rate(self, context, output):
+        output.SetFromVector(self._pick(context)[:1])
+
+    def _calc_speed(self, context, output):
+        output.SetFromVector(self._pick(context)[1:])
 
     def _pick(self, context) -> np.ndarray:
         use_expert = self.get_input_port(2).Eval(context)[0] > 0.5
@@ -130,8 +137,9 @@ class TopDownImage(LeafSystem):
         self._target = self.DeclareVectorInputPort("target", 2)
         self._trail = self.DeclareAbstractState(AbstractValue.Make(np.zeros((0, 2), np.int32)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0, 0.0, self._remember)
-        self.DeclareAbstractOutputPort("image", lambda: AbstractValue.Make(ImageRgba8U(self._size, self._size)),
-                                       self._draw)
+        size = self._size       # not self in the allocator: it would keep this system alive
+        self.DeclareAbstractOutputPort("image", lambda: AbstractValue.Make(ImageRgba8U(size, size)),
+                                       weak_calc(self._draw))
 
     def _pixel(self, xy) -> np.ndarray:
         ij = np.floor((np.asarray(xy, float)[..., :2] - self._origin) * self._scale).astype(np.int32)
@@ -254,6 +262,8 @@ class AuvAvoidEnv(DrakeGymEnv):
 
         scenario = self._scenario(self._seed)
         world = world_from_scenario(scenario)
+        if self.built is not None:      # the last episode's simulator is being replaced
+            release(self.built.systems.values())
         self.built = build_diagram(scenario, world, extend=_agent_wiring(scenario, world, self._image_size))
         simulator = Simulator(self.built.diagram)
         self.monitor = EpisodeMonitor(self.built, simulator.get_mutable_context())

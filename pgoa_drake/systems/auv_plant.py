@@ -9,6 +9,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from pgoa_drake.config import AuvConfig, NomotoModel, RemusModel
 from pgoa_drake.vehicle import kinematics as vehicle
 from pgoa_drake.vehicle import nomoto, remus
+from pgoa_drake.systems.lifetime import weak_calc
 
 STATE_FIELDS = ("x", "y", "psi", "u")
 STEERING_FIELDS = ("r", "delta")
@@ -50,9 +51,9 @@ class AuvPlant(LeafSystem):
         self._state_index = self.DeclareDiscreteState(BasicVector(x0))
         if self.steered:
             ticket = {self.discrete_state_ticket(self._state_index)}
-            self.DeclareVectorOutputPort("state", 4, lambda c, o: o.SetFromVector(self._full(c)[:4]),
+            self.DeclareVectorOutputPort("state", 4, weak_calc(self._calc_state),
                                          prerequisites_of_calc=ticket)
-            self.DeclareVectorOutputPort("steering", len(self.extra), lambda c, o: o.SetFromVector(self._full(c)[4:]),
+            self.DeclareVectorOutputPort("steering", len(self.extra), weak_calc(self._calc_steering),
                                          prerequisites_of_calc=ticket)
         else:
             self.DeclareStateOutputPort("state", self._state_index)
@@ -60,6 +61,12 @@ class AuvPlant(LeafSystem):
 
     def _full(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).get_value()
+
+    def _calc_state(self, context, output) -> None:
+        output.SetFromVector(self._full(context)[:4])
+
+    def _calc_steering(self, context, output) -> None:
+        output.SetFromVector(self._full(context)[4:])
 
     def _step(self, context, discrete_state):
         x = self._full(context)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from pydrake.systems.framework import LeafSystem
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class DopplerVelocityLog(LeafSystem):
@@ -17,7 +18,7 @@ class DopplerVelocityLog(LeafSystem):
         super().__init__()
         self._state = self.DeclareVectorInputPort("state", 4)
         self._water = self.DeclareVectorInputPort("water_velocity", 2)
-        self.DeclareVectorOutputPort("ground_velocity", 2, self._calc,
+        self.DeclareVectorOutputPort("ground_velocity", 2, weak_calc(self._calc),
                                      prerequisites_of_calc={self._state.ticket(), self._water.ticket()})
 
     def _calc(self, context, output) -> None:

@@ -8,6 +8,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from pgoa_drake.guidance import los as guidance
 from pgoa_drake.config import AuvConfig, LosConfig
 from pgoa_drake.guidance.vector import GUIDANCE_SIZE, GuidanceMode
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class LosGuidance(LeafSystem):
@@ -30,10 +31,10 @@ class LosGuidance(LeafSystem):
             self._integral = self.DeclareDiscreteState(np.zeros(5))
             inputs.add(self.discrete_state_ticket(self._integral))
             self.DeclarePeriodicDiscreteUpdateEvent(auv.dt, 0.0, self._step_integral)
-        self.DeclareVectorOutputPort("heading_rate_cmd", 1, self._calc_heading_rate, prerequisites_of_calc=inputs)
+        self.DeclareVectorOutputPort("heading_rate_cmd", 1, weak_calc(self._calc_heading_rate), prerequisites_of_calc=inputs)
         # The speed is read off the guidance vector alone: no heading law, no state.
         self.DeclareVectorOutputPort(
-            "speed_cmd", 1, lambda c, o: o.SetAtIndex(0, guidance.speed_command(self._guidance.Eval(c), self.auv)),
+            "speed_cmd", 1, weak_calc(self._calc_speed),
             prerequisites_of_calc={self._guidance.ticket()})
 
     def integral(self, context) -> float:
@@ -43,6 +44,9 @@ class LosGuidance(LeafSystem):
     def _calc_heading_rate(self, context, output) -> None:
         output.SetAtIndex(0, guidance.heading_rate_command(self._state.Eval(context), self._guidance.Eval(context),
                                                            self.auv, self.los, self.integral(context)))
+
+    def _calc_speed(self, context, output) -> None:
+        output.SetAtIndex(0, guidance.speed_command(self._guidance.Eval(context), self.auv))
 
     def _step_integral(self, context, discrete_state):
         g = self._guidance.Eval(context)

@@ -9,6 +9,7 @@ from pgoa_drake.guidance import mission
 
 from pgoa_drake.sensing import sonar
 from pgoa_drake.config import SonarConfig
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class MissionManager(LeafSystem):
@@ -28,9 +29,9 @@ class MissionManager(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", 4)
         self._ranges = self.DeclareVectorInputPort("ranges", sonar_config.n_beams)
         self._index = self.DeclareDiscreteState(1)
-        self.DeclareVectorOutputPort("target", 2, self._calc_target,
+        self.DeclareVectorOutputPort("target", 2, weak_calc(self._calc_target),
                                      prerequisites_of_calc={self.xd_ticket()})
-        self.DeclareVectorOutputPort("mission_status", 2, self._calc_status,
+        self.DeclareVectorOutputPort("mission_status", 2, weak_calc(self._calc_status),
                                      prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 

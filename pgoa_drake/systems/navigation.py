@@ -7,6 +7,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from pgoa_drake.sensing import navigation
 from pgoa_drake.config import NavigationConfig
 from pgoa_drake.sensing.sonar import NoiseTable
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class NavigationEstimate(LeafSystem):
@@ -27,10 +28,10 @@ class NavigationEstimate(LeafSystem):
         self._ping_state = self.DeclareVectorInputPort("ping_state", 4)
         self._error = self.DeclareDiscreteState(3)
         self._ping_error = self.DeclareDiscreteState(3)
-        self.DeclareVectorOutputPort("estimate", 4, self._calc_estimate,
+        self.DeclareVectorOutputPort("estimate", 4, weak_calc(self._calc_estimate),
                                      prerequisites_of_calc={self.input_port_ticket(self._state.get_index()),
                                                             self.discrete_state_ticket(self._error)})
-        self.DeclareVectorOutputPort("ping_estimate", 4, self._calc_ping_estimate,
+        self.DeclareVectorOutputPort("ping_estimate", 4, weak_calc(self._calc_ping_estimate),
                                      prerequisites_of_calc={self.input_port_ticket(self._ping_state.get_index()),
                                                             self.discrete_state_ticket(self._ping_error)})
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._step)

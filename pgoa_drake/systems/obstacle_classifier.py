@@ -8,6 +8,7 @@ from pydrake.systems.framework import LeafSystem
 
 from pgoa_drake.config import SonarConfig
 from pgoa_drake.perception import SUMMARY_FIELDS, PerceptionConfig, perceive
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class ObstacleClassifier(LeafSystem):
@@ -34,11 +35,11 @@ class ObstacleClassifier(LeafSystem):
                          perception_config)
         self._perception = self.DeclareAbstractOutputPort(
             "perception", alloc=lambda: AbstractValue.Make(empty),
-            calc=self._calc_perception, prerequisites_of_calc=inputs)
-        self.DeclareVectorOutputPort("nearest_return", 1, self._calc_nearest,
+            calc=weak_calc(self._calc_perception), prerequisites_of_calc=inputs)
+        self.DeclareVectorOutputPort("nearest_return", 1, weak_calc(self._calc_nearest),
                                      prerequisites_of_calc={self.input_port_ticket(self._ranges.get_index())})
         self.DeclareVectorOutputPort(
-            "perception_summary", len(SUMMARY_FIELDS), self._calc_summary,
+            "perception_summary", len(SUMMARY_FIELDS), weak_calc(self._calc_summary),
             prerequisites_of_calc={self._perception.cache_entry().ticket()})
 
     def _calc_perception(self, context, output) -> None:

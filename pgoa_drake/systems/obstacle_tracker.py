@@ -9,6 +9,7 @@ from pgoa_drake.config import PerceptionConfig, SonarConfig
 from pgoa_drake.perception.segmentation import grouping_distance
 from pgoa_drake.sensing.sonar import FAULT_FIELDS, beam_offsets
 from pgoa_drake.tracking import tracker
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class ObstacleTracker(LeafSystem):
@@ -35,17 +36,22 @@ class ObstacleTracker(LeafSystem):
         self._faults = self.DeclareVectorInputPort("sonar_faults", len(FAULT_FIELDS))
         self._index = self.DeclareAbstractState(AbstractValue.Make((tracker.TrackerState(), -1)))
         self.DeclareAbstractOutputPort("tracks", alloc=lambda: AbstractValue.Make(tracker.TrackerState()),
-                                       calc=lambda c, o: o.set_value(self.tracker_state(c)),
+                                       calc=weak_calc(self._calc_tracks),
                                        prerequisites_of_calc={self.all_state_ticket()})
         self.DeclareVectorOutputPort("tracks_vector", max_tracks * len(tracker.TRACK_FIELDS),
-                                     lambda c, o: o.SetFromVector(tracker.tracks_vector(self.tracker_state(c),
-                                                                                        max_tracks)),
+                                     weak_calc(self._calc_tracks_vector),
                                      prerequisites_of_calc={self.all_state_ticket()})
         self.DeclarePeriodicUnrestrictedUpdateEvent(sonar_config.ping_period, 0.0, self._step)
         self.DeclareForcedUnrestrictedUpdateEvent(self._step)
 
     def tracker_state(self, context) -> tracker.TrackerState:
         return context.get_abstract_state(self._index).get_value()[0]
+
+    def _calc_tracks(self, context, output):
+        output.set_value(self.tracker_state(context))
+
+    def _calc_tracks_vector(self, context, output):
+        output.SetFromVector(tracker.tracks_vector(self.tracker_state(context), self.max_tracks))
 
     def _step(self, context, state):
         previous, last_ping = context.get_abstract_state(self._index).get_value()

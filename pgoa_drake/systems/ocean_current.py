@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from pgoa_drake.world import currents
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 class OceanCurrent(LeafSystem):
@@ -20,7 +21,7 @@ class OceanCurrent(LeafSystem):
         super().__init__()
         self.fields = tuple(fields)
         self._state = self.DeclareVectorInputPort("state", 4)
-        self.DeclareVectorOutputPort("water_velocity", 2, self._calc,
+        self.DeclareVectorOutputPort("water_velocity", 2, weak_calc(self._calc),
                                      prerequisites_of_calc={self.time_ticket(),
                                                             self.input_port_ticket(self._state.get_index())})
 

@@ -28,6 +28,7 @@ from pgoa_drake.immutable import Immutable, frozen
 from pgoa_drake.guidance.vector import GUIDANCE_SIZE
 from pgoa_drake.planners.base import (DIAGNOSTIC_SIZE, MAX_PREDICTED, Planner, PlanResult, ReactsBetweenReplans,
                                       diagnostics_vector, predicted_vector)
+from pgoa_drake.systems.lifetime import weak_calc
 
 
 @dc.dataclass(frozen=True, eq=False)
@@ -70,11 +71,11 @@ class PlannerSystem(LeafSystem):
         initial = PlannerState(frozen(guidance_vector.hold(initial_speed)), frozen(np.zeros(DIAGNOSTIC_SIZE)),
                                frozen(np.full(2 * MAX_PREDICTED, np.nan)), planner.initial_memory())
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(initial))
-        self.DeclareVectorOutputPort("guidance", GUIDANCE_SIZE, self._calc_guidance,
+        self.DeclareVectorOutputPort("guidance", GUIDANCE_SIZE, weak_calc(self._calc_guidance),
                                      prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclareVectorOutputPort("planner_diagnostics", DIAGNOSTIC_SIZE, self._calc_diagnostics,
+        self.DeclareVectorOutputPort("planner_diagnostics", DIAGNOSTIC_SIZE, weak_calc(self._calc_diagnostics),
                                      prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclareVectorOutputPort("predicted_path", 2 * MAX_PREDICTED, self._calc_predicted,
+        self.DeclareVectorOutputPort("predicted_path", 2 * MAX_PREDICTED, weak_calc(self._calc_predicted),
                                      prerequisites_of_calc={self.all_state_ticket()})
         check = planner.check_period if isinstance(planner, ReactsBetweenReplans) else None
         if check:
