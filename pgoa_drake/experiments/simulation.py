@@ -206,6 +206,10 @@ class EpisodeMonitor:
         self._auv_ctx = s["auv"].GetMyContextFromRoot(root_context)
         self._mission_ctx = s["mission"].GetMyContextFromRoot(root_context)
         self._planner_ctx = s["planner"].GetMyContextFromRoot(root_context)
+        # Looked up once: by name, the three ports cost as much as the rest of a call.
+        self._state_port = s["auv"].GetOutputPort("state")
+        self._status_port = s["mission"].GetOutputPort("mission_status")
+        self._diagnostics_port = s["planner"].GetOutputPort("planner_diagnostics")
         auv = built.scenario.auv
         self._radius = 0.5 * auv.length
         self._top_speed = (auv.max_speed + currents.peak_speed(built.scenario.current, built.scenario.world.bounds)
@@ -224,18 +228,17 @@ class EpisodeMonitor:
         return False
 
     def __call__(self, root_context):
-        s = self.built.systems
-        state = AuvState(s["auv"].GetOutputPort("state").Eval(self._auv_ctx))
+        state = AuvState(self._state_port.Eval(self._auv_ctx))
         if self._collided(root_context.get_time(), state.x, state.y):
             self.outcome = "collision"
-        elif MissionStatus(s["mission"].GetOutputPort("mission_status").Eval(self._mission_ctx)).done > 0.5:
+        elif MissionStatus(self._status_port.Eval(self._mission_ctx)).done > 0.5:
             self.outcome = "reached"
         elif not self.built.world.in_bounds(state.x, state.y):
             self.outcome = "out_of_bounds"
-        elif PlannerDiagnostics(s["planner"].GetOutputPort("planner_diagnostics").Eval(self._planner_ctx)).stuck > 0.5:
+        elif PlannerDiagnostics(self._diagnostics_port.Eval(self._planner_ctx)).stuck > 0.5:
             self.outcome = "stuck"
         if self.outcome is not None:
-            return EventStatus.ReachedTermination(s["auv"], self.outcome)
+            return EventStatus.ReachedTermination(self.built.systems["auv"], self.outcome)
         return EventStatus.DidNothing()
 
 
