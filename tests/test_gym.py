@@ -180,7 +180,7 @@ def test_an_action_outside_the_box_is_clipped_to_it():
     assert source.GetOutputPort("speed_cmd").Eval(ctx)[0] == env.action_space.high[1] == 5.0
 
 
-def test_a_reset_lets_the_last_episodes_systems_go():
+def test_a_reset_and_close_let_the_last_episodes_systems_go():
     import gc
     import weakref
     env = AuvAvoidEnv(scenario=OPEN)
@@ -191,4 +191,8 @@ def test_a_reset_lets_the_last_episodes_systems_go():
     env.reset(seed=2)
     gc.collect()
     assert [r for r in last if r() is not None] == []
+    last = [weakref.ref(s) for s in env.built.systems.values()]
     env.close()
+    env.close()                     # twice is harmless
+    gc.collect()
+    assert [r for r in last if r() is not None] == []

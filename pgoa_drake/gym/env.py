@@ -336,6 +336,16 @@ class AuvAvoidEnv(DrakeGymEnv):
         return episode_so_far(self.built, self.simulator.get_context(), self._outcome or "running",
                               wall_s=time.perf_counter() - self._wall_start, planner=planner)
 
+    def close(self):
+        """Let the last episode's systems go (pydrake would keep them for the life of the
+        process: :mod:`pgoa_drake.systems.lifetime`); the environment is not used again."""
+        super().close()
+        if self.built is not None:
+            release(self.built.systems.values())
+            # The simulator and DrakeGymEnv's port handles hold the Diagram, which holds its systems.
+            self.built = self.monitor = self.simulator = None
+            self.action_port = self.observation_port = self.render_rgb_port = None
+
     def expert_action(self) -> np.ndarray:
         """What PGOA (the scenario's planner and the LOS guidance) commands in the current state."""
         context = self.simulator.get_context()
