@@ -1,4 +1,4 @@
-"""The bench's PGOA episodes with one planner setting changed, beside the default (tuning seeds).
+"""The bench's episodes of one planner with one setting changed, beside the default (tuning seeds).
 
     python benchmarks/compare_setting.py --kinds narrow_gaps,dense --seeds 1-20 \
         --set passage_band=false --workers 2 --out compare.csv
@@ -6,10 +6,12 @@
         --set predict_current=true --out current.csv      # in the bench's random currents
     python benchmarks/compare_setting.py --kinds vortex --seeds 1-30 --set emergency_rank=widest \
         --faults navigation.drift_fraction=0.01 --without-default --out drift.csv   # pgoa bench --faults
+    python benchmarks/compare_setting.py --planner dwa --kinds vortex --seeds 1-20 --current 0.5 \
+        --set predict_current=true --out dwa_current.csv                        # another planner
 
 For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is (unless
-``--without-default``) and once with each ``--set FIELD=VALUE`` (a PgoaPlannerConfig
-field, ``tracking.FIELD`` a TrackerConfig field of the scenarios that track, or
+``--without-default``) and once with each ``--set FIELD=VALUE`` (a field of the
+``--planner``'s config, PGOA's by default; ``tracking.FIELD`` a TrackerConfig field of the scenarios that track, or
 ``guidance.FIELD`` a LosConfig field; the value is read as YAML), under the bench's
 ``--current``, ``--vehicle`` and ``--faults``, and writes one row per episode to --out
 (CSV: kind, seed, variant, outcome, min clearance, path ratio, time). Prints, per kind and variant: episodes reached, episodes below
@@ -31,11 +33,11 @@ from pgoa_drake.config import LosConfig, TrackerConfig
 from pgoa_drake.experiments import bench
 from pgoa_drake.experiments.bench.episode import conditioned_job_scenario, job_scenario, run_job
 from pgoa_drake.experiments.bench.stats import episode_figures
-from pgoa_drake.planners.pgoa.planner import PgoaPlannerConfig
+from pgoa_drake.planners import PLANNERS
 
 
-SECTIONS = {"": PgoaPlannerConfig, "tracking": TrackerConfig, "guidance": LosConfig}
-"""--set's prefixes: the scenario section a field belongs to ('' the planner's)."""
+SECTIONS = {"tracking": TrackerConfig, "guidance": LosConfig}
+"""--set's prefixes: the scenario section a field belongs to (none: the planner's)."""
 
 
 def _with_settings(overrides: dict, conditions, job: tuple):
@@ -64,6 +66,7 @@ def _summary(rows: list[dict], d_s: float) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kinds", required=True)
+    ap.add_argument("--planner", default="pgoa", help="a bench planner (default pgoa)")
     ap.add_argument("--seeds", required=True)
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     ap.add_argument("--workers", type=int, default=2)
@@ -80,6 +83,11 @@ def main(argv=None) -> int:
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    if args.planner not in PLANNERS:
+        print(f"error: --planner: unknown planner '{args.planner}' (one of {', '.join(sorted(PLANNERS))})",
+              file=sys.stderr)
+        return 2
+    sections = {"": PLANNERS[args.planner].config_type, **SECTIONS}
     conditions = bench.Conditions(faults, args.current, args.vehicle)
     kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     seeds = bench.parse_seeds(args.seeds)
@@ -90,9 +98,9 @@ def main(argv=None) -> int:
         if not sep:
             print(f"error: --set: expected FIELD=VALUE, got '{item}'", file=sys.stderr)
             return 2
-        config = SECTIONS.get(section)
+        config = sections.get(section)
         if config is None or field not in {f.name for f in dc.fields(config)}:
-            print(f"error: --set: {key}: not a PgoaPlannerConfig field, nor tracking.FIELD of TrackerConfig "
+            print(f"error: --set: {key}: not a {sections[''].__name__} field, nor tracking.FIELD of TrackerConfig "
                   f"or guidance.FIELD of LosConfig", file=sys.stderr)
             return 2
         variants.append((item, {(section, field): yaml.safe_load(value)}))
@@ -101,7 +109,7 @@ def main(argv=None) -> int:
         return 2
     # The bench's own jobs and pool (workers replaced every few episodes: pydrake never
     # frees a system), once per variant.
-    jobs = bench.make_jobs(kinds, ["pgoa"], seeds, bench.scenarios_dir(None))
+    jobs = bench.make_jobs(kinds, [args.planner], seeds, bench.scenarios_dir(None))
     rows = []
     with open(args.out, "w", newline="") as f:
         writer = csv.DictWriter(f, ["kind", "seed", "variant", "outcome", "min_clearance_m",

@@ -27,8 +27,25 @@ def test_bad_settings_and_faults_get_one_line_and_exit_2(tmp_path, capsys):
     common = ["--kinds", "simple", "--seeds", "1", "--out", str(out)]
     for extra, message in ((["--without-default"], "give at least one --set"),
                            (["--set", "no_such_field=1"], "not a PgoaPlannerConfig field"),
-                           (["--set", "emergency_rank=widest", "--faults", "sonar.bogus=1"], "no field 'bogus'")):
+                           (["--set", "emergency_rank=widest", "--faults", "sonar.bogus=1"], "no field 'bogus'"),
+                           (["--planner", "dwa", "--set", "emergency_rank=widest"], "not a DwaPlannerConfig field"),
+                           (["--planner", "nope", "--set", "x=1"], "unknown planner 'nope'")):
         assert compare_setting.main(common + extra) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: ") and message in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_another_planner_with_its_own_setting(tmp_path):
+    from pgoa_drake.experiments import bench
+    from pgoa_drake.planners.dwa import DwaPlannerConfig
+    job = bench.make_jobs(["simple"], ["dwa"], [1], bench.scenarios_dir(None))[0]
+    scenario = compare_setting._with_settings({("", "predict_current"): True}, bench.Conditions({}, 0.5), job)
+    assert isinstance(scenario.planner, DwaPlannerConfig) and scenario.planner.predict_current
+    assert scenario.current                                   # under the bench's current
+    out = tmp_path / "rows.csv"
+    assert compare_setting.main(["--planner", "dwa", "--kinds", "simple", "--seeds", "1",
+                                 "--set", "predict_current=true", "--current", "0.5", "--without-default",
+                                 "--workers", "1", "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["kind"], r["seed"], r["variant"]) for r in rows] == [("simple", "1", "predict_current=true")]
