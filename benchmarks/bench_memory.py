@@ -31,7 +31,8 @@ def resident_mb() -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=300)
-    ap.add_argument("--duration", type=float, default=None, help="simulated seconds per episode (default: each map's own)")
+    ap.add_argument("--duration", type=float, default=None,
+                    help="simulated seconds per episode (default: each map's own)")
     ap.add_argument("--warmup", type=int, default=6, help="episodes run before the baseline is taken")
     args = ap.parse_args()
     built_systems: list[weakref.ref] = []

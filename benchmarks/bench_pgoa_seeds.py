@@ -47,9 +47,10 @@ def main() -> None:
     args = ap.parse_args()
     jobs = [(k, s, args.solver) for k in args.kinds.split(",") for s in seeds(args.seeds)]
     start = time.perf_counter()
-    # Fresh worker processes every few episodes: pydrake Python systems are never freed.
-    # (multiprocessing.Pool: concurrent.futures' max_tasks_per_child can hang on Python 3.11.)
-    with mp.get_context("spawn").Pool(args.workers, maxtasksperchild=10) as pool:
+    # Workers replaced as the bench's are (multiprocessing.Pool: concurrent.futures'
+    # max_tasks_per_child can hang on Python 3.11).
+    from pgoa_drake.experiments.bench import EPISODES_PER_WORKER
+    with mp.get_context("spawn").Pool(args.workers, maxtasksperchild=EPISODES_PER_WORKER) as pool:
         rows = pool.map(episode, jobs, chunksize=1)
     wall = time.perf_counter() - start
     rows.sort(key=lambda r: (r["kind"], r["seed"]))

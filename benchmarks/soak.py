@@ -37,7 +37,8 @@ SONAR_FAULTS = {"noise_std_abs": (0.0, 3.0), "dropout_prob": (0.0, 0.2), "ping_l
 the navigation faults likewise)."""
 WALL_LIMIT_S = 300.0
 MAX_GROWTH_MB = 400.0
-"""The bench's bound on a worker's memory growth (it recycles workers every 10 episodes)."""
+"""The soak's bound on a worker's memory growth [MB] (the bench replaces a worker after
+bench.EPISODES_PER_WORKER episodes)."""
 
 
 def draw(i: int) -> tuple:

@@ -31,7 +31,8 @@ class LosGuidance(LeafSystem):
             self._integral = self.DeclareDiscreteState(np.zeros(5))
             inputs.add(self.discrete_state_ticket(self._integral))
             self.DeclarePeriodicDiscreteUpdateEvent(auv.dt, 0.0, self._step_integral)
-        self.DeclareVectorOutputPort("heading_rate_cmd", 1, weak_calc(self._calc_heading_rate), prerequisites_of_calc=inputs)
+        self.DeclareVectorOutputPort("heading_rate_cmd", 1, weak_calc(self._calc_heading_rate),
+                                     prerequisites_of_calc=inputs)
         # The speed is read off the guidance vector alone: no heading law, no state.
         self.DeclareVectorOutputPort(
             "speed_cmd", 1, weak_calc(self._calc_speed),

@@ -12,7 +12,7 @@
 - ``summary.csv`` and ``summary.md``: per kind and planner (:func:`summarise`).
 
 Episodes run in a local pool of spawned processes (pebble) whose workers are recycled every
-:data:`EPISODES_PER_WORKER` episodes by default (pydrake Python systems are never freed, docs/design.md sec 6),
+:data:`EPISODES_PER_WORKER` episodes by default (a bound on what a worker accumulates: docs/design.md sec 6),
 or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Workers receive
 plain tuples (kind, planner, seed, scenario path, scenario YAML text, duration), never
 pydrake objects. Start Dask workers with ``dask worker ADDRESS --lifetime 30m

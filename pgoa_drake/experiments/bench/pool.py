@@ -19,9 +19,11 @@ from pgoa_drake.experiments.bench.episode import run_job
 from pgoa_drake.experiments.bench.jobs import BenchError
 from pgoa_drake.experiments.bench.tables import COLUMNS
 
-EPISODES_PER_WORKER = 10
-"""Default episodes a local worker runs before it is replaced: pydrake never frees a Python
-system, so a worker's memory grows with every episode it runs (docs/design.md sec 6)."""
+EPISODES_PER_WORKER = 300
+"""Default episodes a local worker runs before it is replaced. It was 10 while pydrake kept
+every system of every episode (3.2 MB each); now that they are freed
+(:mod:`pgoa_drake.systems.lifetime`) a worker grows by tens of MB over 300 episodes
+(``benchmarks/bench_memory.py``), and a replacement costs a process start and its imports."""
 
 
 def _fmt_s(s: float) -> str:
@@ -106,7 +108,7 @@ def _import_episode_code() -> None:
 def _run_local(jobs, workers: int, on_result: Callable[[dict], None],
                episodes_per_worker: int = EPISODES_PER_WORKER, runner=run_job) -> None:
     """Run `jobs` in pebble's ProcessPool of spawned workers, each replaced after
-    `episodes_per_worker` episodes (pydrake Python systems are never freed).
+    `episodes_per_worker` episodes (a bound on what a long-lived worker accumulates).
 
     A worker that dies while no episode runs (e.g. crashing on its way out after its last
     one) breaks a pebble pool: the pool is then replaced and the episodes it held, none of
