@@ -14,18 +14,13 @@ from __future__ import annotations
 
 import argparse
 import gc
-import os
 import time
 import weakref
 
 from pgoa_drake.experiments import bench, simulation
+from pgoa_drake.experiments.bench.episode import resident_mb
 
 KINDS = ("simple", "dense", "vortex")
-
-
-def resident_mb() -> float:
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
 
 
 def main() -> None:

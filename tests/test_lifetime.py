@@ -2,7 +2,6 @@
 
 import dataclasses as dc
 import gc
-import os
 import weakref
 
 import pytest
@@ -11,6 +10,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from pgoa_drake.config import NavigationConfig, NomotoModel
 from pgoa_drake.experiments import simulation
+from pgoa_drake.experiments.bench.episode import resident_mb
 from pgoa_drake.experiments.scenario import load_scenario, resolve_scenario
 from pgoa_drake.planners import make_planner
 from pgoa_drake.systems.lifetime import release, weak_calc
@@ -93,11 +93,6 @@ def test_a_planner_system_the_caller_passed_stays_usable(built_systems):
     assert others and all(s is None or vars(s) == {} for s in others)
 
 
-def _resident_mb() -> float:
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
-
-
 def test_memory_over_50_episodes_in_one_process_stays_bounded():
     """A loose bound: pydrake kept 3.2 MB of every episode (160 MB over these 50) before
     the systems were released; benchmarks/bench_memory.py gives the figure."""
@@ -105,8 +100,8 @@ def test_memory_over_50_episodes_in_one_process_stays_bounded():
     for _ in range(5):
         simulation.run_episode(scenario, duration=2.0)
     gc.collect()
-    before = _resident_mb()
+    before = resident_mb()
     for _ in range(50):
         simulation.run_episode(scenario, duration=2.0)
     gc.collect()
-    assert _resident_mb() - before < 60.0
+    assert resident_mb() - before < 60.0

@@ -280,8 +280,6 @@ def run_episode(scenario: Scenario, *, duration: float | None = None, planner_sy
     simulator.AdvanceTo(resolved.duration if duration is None else duration)
     episode = episode_so_far(built, root, monitor.outcome or "timeout", wall_s=time.perf_counter() - wall_start,
                              planner=_planner_label(planner_system, resolved), scenario_name=scenario_name)
-    # pydrake would keep every system of this run for the life of the process otherwise; a
-    # planner_system the caller passed in stays the caller's.
     lifetime.release(s for s in built.systems.values() if s is not planner_system)
     return episode
 
