@@ -134,3 +134,7 @@ def test_pgoa_keeps_the_safety_distance_in_the_vortex_centre_in_a_current():
     assert episode.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
     still_prediction = run_episode(dc.replace(scenario, planner=dc.replace(scenario.planner, predict_current=False)))
     assert still_prediction.metrics["min_clearance_m"] < scenario.auv.safety_distance - 1.0
+    # Holding the planned course over ground, at the speed the water gives along it, keeps it too.
+    held = run_episode(dc.replace(scenario, planner=dc.replace(scenario.planner, current_model="course")))
+    assert held.outcome == "reached"
+    assert held.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0

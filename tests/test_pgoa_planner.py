@@ -429,3 +429,21 @@ def test_the_passage_clearance_is_the_least_over_the_horizon_reach_of_the_route(
     assert planner._passage_clearance(route, _passage(60.0)) == pytest.approx(30.0)
     assert planner._passage_clearance(route, _passage(60.0, start_x=150.0)) == pytest.approx(math.hypot(50.0, 30.0))
     assert planner._passage_clearance(route, np.zeros((0, 2))) == math.inf
+
+
+@pytest.mark.parametrize("model, kind", [("drift", np.ndarray), ("course", pgoa_planner.HeldCourse)])
+def test_the_current_model_decides_how_the_estimated_water_enters_the_program(monkeypatch, model, kind):
+    """With a velocity over ground in the state (here 0.3 m/s north of the through-water
+    velocity), the solve is handed the estimated water: as a drift, or as a held course."""
+    from pgoa_drake.planners.pgoa import program
+
+    seen = []
+    solve = program.solve
+    monkeypatch.setattr(program, "solve", lambda p, *a, **k: seen.append(p.drift) or solve(p, *a, **k))
+    planner = make_planner(PgoaPlannerConfig(current_model=model), SCENARIO)
+    state = np.array([0.0, 0.0, 0.0, 2.0, 2.0, 0.3])
+    ranges, p = perception_of(box(50, -25, 60, -5))
+    planner.plan(0.0, state, p, TARGET, planner.initial_memory())
+    assert seen and isinstance(seen[0], kind)
+    water = seen[0].velocity if model == "course" else seen[0]
+    np.testing.assert_allclose(water, [0.0, 0.3], atol=1e-12)

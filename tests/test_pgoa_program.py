@@ -53,9 +53,9 @@ def test_fast_contractions_match_the_full_jacobian():
     rng = np.random.default_rng(5)
     r, g = rng.uniform(-0.1, 0.1, 8), rng.normal(size=(8, 2))
     ro = prediction.rollout(r, (3.0, -1.0), 0.7, 2.0, 3.0)
-    full = prediction.point_jacobian(ro, 2.0, 3.0)
-    assert prediction.contract_points(g, ro, 2.0, 3.0) == pytest.approx(np.einsum("kd,kjd->j", g, full))
-    assert prediction.row_jacobian(g, ro, 2.0, 3.0) == pytest.approx(np.einsum("kd,kjd->kj", g, full))
+    full = prediction.point_jacobian(ro, 3.0)
+    assert prediction.contract_points(g, ro, 3.0) == pytest.approx(np.einsum("kd,kjd->j", g, full))
+    assert prediction.row_jacobian(g, ro, 3.0) == pytest.approx(np.einsum("kd,kjd->kj", g, full))
 
 
 def wall_input(**kw):
@@ -161,7 +161,7 @@ def test_the_fused_evaluation_matches_its_parts(seed):
     dn, dgrad = prediction.nearest_distances(ro.points, obs)
     assert d == pytest.approx(dn)
     if len(obs):
-        assert jac == pytest.approx(prediction.row_jacobian(dgrad, ro, u, h))
+        assert jac == pytest.approx(prediction.row_jacobian(dgrad, ro, h))
     costs, _ = prediction.costs_and_clearances(r[None], pos, psi0, u, h, goal, obs, w)
     assert J == pytest.approx(costs[0])
     eps = 1e-6
@@ -199,20 +199,61 @@ def test_a_current_carries_the_predicted_points_by_hand():
     np.testing.assert_allclose(batch[1], ro.points)
 
 
+def test_ground_speed_along_a_held_course_by_hand():
+    """2 m/s through water moving north at 1 m/s. East: crab into the 1 m/s cross flow,
+    sqrt(4 - 1) over ground; north: 2 + 1; south: 2 - 1. v(c) = sqrt(4 - cos^2 c) + sin c,
+    so dv/dc = cos c sin c / sqrt(4 - cos^2 c) + cos c: 1 going east, -1 going west, 0 north."""
+    v, dv = prediction.ground_speed(np.array([0.0, math.pi / 2, math.pi, -math.pi / 2]), 2.0, (0.0, 1.0))
+    np.testing.assert_allclose(v, [math.sqrt(3.0), 3.0, math.sqrt(3.0), 1.0])
+    np.testing.assert_allclose(dv, [1.0, 0.0, -1.0, 0.0], atol=1e-12)
+    # A cross flow no heading can hold is taken at 0.995 u.
+    v, dv = prediction.ground_speed(np.array([0.0]), 2.0, (0.0, 3.0))
+    assert v[0] == pytest.approx(0.2) and dv[0] == pytest.approx(3.0)
+
+
+def test_a_held_course_keeps_the_line_where_the_drift_carries_the_points_off_it():
+    """Straight east at 2 m/s, 3 s steps, water at (0, 0.5) m/s: held, the points stay on the
+    x axis, sqrt(4 - 0.25) * 3 m apart; carried, they drift 1.5 m north a step."""
+    water = prediction.HeldCourse(np.array([0.0, 0.5]))
+    ro = prediction.rollout(np.zeros(4), (0.0, 0.0), 0.0, 2.0, 3.0, drift=water)
+    np.testing.assert_allclose(ro.points, [[3.0 * math.sqrt(3.75) * k, 0.0] for k in range(1, 5)], atol=1e-12)
+    _, batch = prediction.batch_rollout(np.zeros((2, 4)), (0.0, 0.0), 0.0, 2.0, 3.0, drift=water)
+    np.testing.assert_allclose(batch[1], ro.points)
+    # In still water the held course is the paper's prediction.
+    r = np.array([0.05, -0.02, 0.08, 0.0])
+    np.testing.assert_allclose(prediction.rollout(r, (1.0, 2.0), 0.4, 2.0, 3.0, prediction.HeldCourse(np.zeros(2))).points,
+                               prediction.rollout(r, (1.0, 2.0), 0.4, 2.0, 3.0).points)
+
+
+def test_the_jacobian_of_a_held_course_matches_finite_differences():
+    rng = np.random.default_rng(4)
+    r, water = rng.uniform(-0.08, 0.08, 8), prediction.HeldCourse(np.array([0.3, -0.4]))
+    ro = prediction.rollout(r, (3.0, -1.0), 0.7, 2.0, 3.0, water)
+    eps = 1e-6
+    fd = np.stack([(prediction.rollout(r + e, (3.0, -1.0), 0.7, 2.0, 3.0, water).points
+                    - prediction.rollout(r - e, (3.0, -1.0), 0.7, 2.0, 3.0, water).points) / (2 * eps)
+                   for e in np.eye(8) * eps], axis=1)                                    # (k, j, xy)
+    full = prediction.point_jacobian(ro, 3.0)
+    np.testing.assert_allclose(full, fd, atol=1e-6)
+    g = rng.normal(size=(8, 2))
+    assert prediction.contract_points(g, ro, 3.0) == pytest.approx(np.einsum("kd,kjd->j", g, full))
+
+
 @pytest.mark.parametrize("seed", [0, 1])
-def test_gradients_with_a_current_match_finite_differences_and_the_slow_path(seed):
+@pytest.mark.parametrize("held", [False, True], ids=["drift", "held_course"])
+def test_gradients_with_a_current_match_finite_differences_and_the_slow_path(seed, held):
     rng = np.random.default_rng(seed)
     r = rng.uniform(-0.08, 0.08, 10)
     obs = rng.uniform(0, 60, (50, 2))
-    drift = np.array([0.3, -0.4])
+    drift = prediction.HeldCourse(np.array([0.3, -0.4])) if held else np.array([0.3, -0.4])
     args = (np.array([0.0, 0.0]), 0.3, 2.0, 3.0, np.array([60.0, 20.0]), obs, CostWeights())
     (J, g), (d, jac) = prediction.cost_constraint_and_gradients(r, *args, drift)
     eps = 1e-6
     num_g = [(prediction.cost_and_gradient(r + e, *args, drift)[0]
               - prediction.cost_and_gradient(r - e, *args, drift)[0]) / (2 * eps) for e in np.eye(10) * eps]
     assert g == pytest.approx(num_g, rel=1e-5, abs=1e-5)
-    slow, _ = prediction.distance_constraint(r, *args[:4], obs, drift)
-    assert d == pytest.approx(slow)
+    slow, slow_jac = prediction.distance_constraint(r, *args[:4], obs, drift)
+    assert d == pytest.approx(slow) and jac == pytest.approx(slow_jac)
     assert not np.allclose(d, prediction.cost_constraint_and_gradients(r, *args)[1][0])   # the current matters
     costs, clear = prediction.costs_and_clearances(r[None], *args, drift)
     assert costs[0] == pytest.approx(J) and clear[0] == pytest.approx(d.min())

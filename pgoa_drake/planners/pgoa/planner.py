@@ -37,13 +37,15 @@ from pgoa_drake.planners.pgoa.colreg import HEAD_ON_DEG as COLREG_HEAD_ON_DEG
 from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
-from pgoa_drake.planners.pgoa.prediction import CostWeights, costs_and_clearances, rates_towards, rollout
+from pgoa_drake.planners.pgoa.prediction import CostWeights, HeldCourse, costs_and_clearances, rates_towards, rollout
 from pgoa_drake.planners.pgoa.rules import LEFT, RIGHT
 from pgoa_drake.planners.route_over_memory import RouteMap, farthest_visible, resample
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
 EMERGENCY_RANKS = ("longest_clear", "widest")
 """``PgoaPlannerConfig.emergency_rank`` values."""
+CURRENT_MODELS = ("drift", "course")
+"""``PgoaPlannerConfig.current_model`` values."""
 
 
 @dc.dataclass
@@ -174,6 +176,13 @@ class PgoaPlannerConfig(TrackOptions):
     same episode. On tuning seeds 1-20 of simple, dense and vortex at 0.5 m/s it removed the
     one pass inside D_s - 1 m (vortex 3: 17.1 -> 35.3 m worst clearance) at a cost of 0.6-1.1 %
     of median path ratio (docs/results.md, Currents)."""
+    current_model: str = "drift"
+    """How a predicted current (``predict_current``) enters the prediction, both beyond the
+    paper: 'drift' carries every predicted point by the water, h c (k + 1) after k + 1 steps,
+    as if nothing steered the drift out; 'course' holds the planned headings as the course
+    over ground, as the guidance flies a plan, the water changing only the speed along it
+    (:func:`~pgoa_drake.planners.pgoa.prediction.ground_speed`). Tuning vortex seeds 1-60 at
+    0.5 m/s on the Nomoto plant: 'drift' reached 55, 'course' 59 (docs/results.md, Currents)."""
     colreg: bool = False
     """Pass tracked vessels on the COLREG side (Rules 13-15; issue 14, beyond the paper): to
     starboard of one met head-on, astern of one crossing from starboard (the GIVE_WAY mode).
@@ -255,7 +264,8 @@ class PgoaPlannerConfig(TrackOptions):
         "reuse_goal_tolerance": lim.MARGIN, "min_plan_speed": lim.SPEED, "clearance_relax": lim.MARGIN,
         "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
-        "escape_check": lim.Flag(), "predict_current": lim.Flag(), "passage_band": lim.Flag(),
+        "escape_check": lim.Flag(), "predict_current": lim.Flag(),
+        "current_model": lim.OneOf(CURRENT_MODELS), "passage_band": lim.Flag(),
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
         "colreg_course_std": lim.positive(10.0), "colreg_in_doubt": lim.Flag(),
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
@@ -397,6 +407,8 @@ class PgoaPlanner:
                               mode=int(mode))
         # No velocity over ground (a 4-entry state): still water, the paper's prediction exactly.
         drift = predicted_drift(state, self.config.predict_current)
+        if drift is not None and self.config.current_model == "course":
+            drift = HeldCourse(drift)
         speed = self.auv.cruise_speed if obs.overtaking or obs.head_on_at_cruise else self.auv.avoidance_speed
         return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed),
                           mode=int(mode))

@@ -13,6 +13,14 @@ with c the estimated water velocity (`drift`, beyond the paper; 0 in still water
 current does not depend on the rates, so it shifts the points and leaves every gradient
 as it is.
 
+A second reading of the current (:class:`HeldCourse`, beyond the paper): the guidance flies
+the plan over ground (an arc about a fixed centre, or LOS to a predicted point), so it
+steers the drift out and holds the planned heading sequence as the course over ground.
+The water then changes only the speed along it, :func:`ground_speed` v(psibar_k):
+    p_{k+1} = p_k + v(psibar_k) h (cos psibar_k, sin psibar_k),
+and d step_k / d psibar_k gains v'(psibar_k) h (cos, sin). In still water v = u: the
+paper's prediction.
+
 Moving obstacles (issue 14, beyond the paper) enter the distance d_k of every term and
 of constraint (b) at the same time as the predicted point: `movers` (T, N, 3) holds, for
 each tracked moving obstacle, its predicted centre c_tk and radius rho_tk at the time of
@@ -45,25 +53,68 @@ class Rollout:
     """(N, 2) predicted positions p_1 .. p_N."""
     heading_end: float
     """psi_N."""
+    perp: np.ndarray
+    """(N, 2) d step_k / d psibar_k, the derivative every gradient is built from."""
+
+
+@dc.dataclass(frozen=True)
+class HeldCourse:
+    """The estimated water velocity for the held-course reading of the current (module
+    docstring): passed as `drift`, it sets the speed over ground along the predicted course
+    instead of carrying the points."""
+
+    velocity: np.ndarray
+    """(2,) water velocity [m/s]."""
+
+
+def ground_speed(course, u: float, water) -> tuple[np.ndarray, np.ndarray]:
+    """Speed over ground [m/s] along `course` [rad] of a vehicle at `u` [m/s] through the
+    `water` (velocity (2,) [m/s]) that crabs into the water's cross component c_perp to
+    hold that course, and its derivative in the course:
+        v = sqrt(u^2 - c_perp^2) + c_par,   dv/dcourse = c_perp (1 + c_par / sqrt(u^2 - c_perp^2)),
+    with c_par = c . (cos, sin), c_perp = c . (-sin, cos). A cross component above 0.995 u,
+    which no heading can hold, is taken as 0.995 u (and its derivative as 0)."""
+    wx, wy = float(water[0]), float(water[1])
+    cos, sin = np.cos(course), np.sin(course)
+    along, cross = wx * cos + wy * sin, -wx * sin + wy * cos
+    room = u * u - cross * cross
+    floor = (0.1 * u) ** 2
+    root = np.sqrt(np.maximum(room, floor))
+    return root + along, cross + np.where(room > floor, cross * along / root, 0.0)
 
 
 def drift_offsets(n: int, h: float, drift) -> np.ndarray | float:
     """(n, 2) displacement by the water after each of n steps of h seconds: h c (k + 1);
-    0.0 when `drift` is None (still water)."""
-    if drift is None:
+    0.0 when `drift` is None (still water) or a :class:`HeldCourse` (no displacement)."""
+    if drift is None or isinstance(drift, HeldCourse):
         return 0.0
     return h * np.arange(1, n + 1)[:, None] * np.asarray(drift, float)[None, :2]
 
 
+def step_speeds(psi_bar: np.ndarray, u: float, drift) -> tuple[np.ndarray, np.ndarray] | None:
+    """With a :class:`HeldCourse`, :func:`ground_speed` at each midpoint heading (any
+    shape); None otherwise (every step at u, the paper's)."""
+    return ground_speed(psi_bar, u, drift.velocity) if isinstance(drift, HeldCourse) else None
+
+
 def rollout(rates: np.ndarray, position, psi0: float, u: float, h: float, drift=None) -> Rollout:
     """Predicted positions for heading rates `rates` (Eq 3, midpoint heading), carried by
-    the water velocity `drift` [m/s] (None: still water)."""
+    the water velocity `drift` [m/s] (None: still water; a :class:`HeldCourse`: along the
+    held course at the speed over ground)."""
     r = np.asarray(rates, float)
     psi = psi0 + h * np.concatenate([[0.0], np.cumsum(r)])
     psi_bar = psi[:-1] + 0.5 * h * r
-    steps = u * h * np.column_stack([np.cos(psi_bar), np.sin(psi_bar)])
+    cos, sin = np.cos(psi_bar), np.sin(psi_bar)
+    held = step_speeds(psi_bar, u, drift)
+    if held is None:
+        steps = u * h * np.column_stack([cos, sin])
+        perp = u * h * np.column_stack([-sin, cos])
+    else:
+        v, dv = held
+        steps = h * v[:, None] * np.column_stack([cos, sin])
+        perp = h * np.column_stack([dv * cos - v * sin, dv * sin + v * cos])
     points = np.asarray(position, float)[:2] + np.cumsum(steps, axis=0) + drift_offsets(len(r), h, drift)
-    return Rollout(psi_bar, points, float(psi[-1]))
+    return Rollout(psi_bar, points, float(psi[-1]), perp)
 
 
 def rates_towards(goal, position, psi0: float, u: float, h: float, n: int, bound: float) -> np.ndarray:
@@ -82,7 +133,7 @@ def rates_towards(goal, position, psi0: float, u: float, h: float, n: int, bound
     return rates
 
 
-def point_jacobian(ro: Rollout, u: float, h: float) -> np.ndarray:
+def point_jacobian(ro: Rollout, h: float) -> np.ndarray:
     """d p_k / d r_j as an (N, N, 2) array [k, j, xy], zero for j > k. The reference for
     :func:`contract_points` and :func:`row_jacobian`, which the solver uses instead.
 
@@ -90,7 +141,7 @@ def point_jacobian(ro: Rollout, u: float, h: float) -> np.ndarray:
     (weight h). Index k here is the 0-based row of `ro.points` (p_{k+1}).
     """
     n = len(ro.psi_bar)
-    perp = u * h * np.column_stack([-np.sin(ro.psi_bar), np.cos(ro.psi_bar)])   # d step_i / d psibar_i
+    perp = ro.perp                                                              # d step_i / d psibar_i
     jac = np.zeros((n, n, 2))
     # Inclusive cumulative sums of perp over i, so sum_{j < i <= k} perp_i = C_k - C_j.
     c = np.cumsum(perp, axis=0)
@@ -99,27 +150,26 @@ def point_jacobian(ro: Rollout, u: float, h: float) -> np.ndarray:
     return jac
 
 
-def _perp_and_cumsum(ro: Rollout, u: float, h: float):
+def _perp_and_cumsum(ro: Rollout):
     """perp_i = d step_i / d psibar_i and its inclusive cumulative sum C (both (N, 2))."""
-    perp = u * h * np.column_stack([-np.sin(ro.psi_bar), np.cos(ro.psi_bar)])
-    return perp, np.cumsum(perp, axis=0)
+    return ro.perp, np.cumsum(ro.perp, axis=0)
 
 
-def contract_points(g: np.ndarray, ro: Rollout, u: float, h: float) -> np.ndarray:
+def contract_points(g: np.ndarray, ro: Rollout, h: float) -> np.ndarray:
     """sum_k g_k . d p_k / d r_j for all j, in O(N) without the (N, N, 2) Jacobian.
 
     With G_j = sum_{k>=j} g_k and H_j = sum_{k>=j} g_k . C_k (reverse cumulative sums),
     the sum is h (H_j - G_j . C_j) + (h / 2) perp_j . G_j.
     """
-    perp, c = _perp_and_cumsum(ro, u, h)
+    perp, c = _perp_and_cumsum(ro)
     G = np.cumsum(g[::-1], axis=0)[::-1]
     H = np.cumsum(np.einsum("kd,kd->k", g, c)[::-1])[::-1]
     return h * (H - np.einsum("jd,jd->j", G, c)) + 0.5 * h * np.einsum("jd,jd->j", perp, G)
 
 
-def row_jacobian(g: np.ndarray, ro: Rollout, u: float, h: float) -> np.ndarray:
+def row_jacobian(g: np.ndarray, ro: Rollout, h: float) -> np.ndarray:
     """The (N, N) matrix [k, j] = g_k . d p_k / d r_j (lower triangular), by outer products."""
-    perp, c = _perp_and_cumsum(ro, u, h)
+    perp, c = _perp_and_cumsum(ro)
     jac = h * (np.einsum("kd,kd->k", g, c)[:, None] - g @ c.T) + 0.5 * h * (g @ perp.T)
     return np.tril(jac)
 
@@ -214,9 +264,15 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     uh = u * h
     psi_bar = psi0 + h * (np.cumsum(r) - 0.5 * r)
     cos, sin = np.cos(psi_bar), np.sin(psi_bar)
-    px = position[0] + uh * np.cumsum(cos)
-    py = position[1] + uh * np.cumsum(sin)
-    if drift is not None:
+    held = step_speeds(psi_bar, u, drift)
+    if held is None:
+        px = position[0] + uh * np.cumsum(cos)
+        py = position[1] + uh * np.cumsum(sin)
+    else:
+        v, dv = held
+        px = position[0] + h * np.cumsum(v * cos)
+        py = position[1] + h * np.cumsum(v * sin)
+    if drift is not None and held is None:
         carried = drift_offsets(n, h, drift)
         px, py = px + carried[:, 0], py + carried[:, 1]
     if len(obstacles):
@@ -242,7 +298,10 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     k_d = 2 * w.safety ** 2 * s * ds + 2 * w.area ** 2 * a * da
     gx = (2 * w.target ** 2 / scale2) * tx + k_d * nx
     gy = (2 * w.target ** 2 / scale2) * ty + k_d * ny
-    perp_x, perp_y = -uh * sin, uh * cos
+    if held is None:
+        perp_x, perp_y = -uh * sin, uh * cos
+    else:
+        perp_x, perp_y = h * (dv * cos - v * sin), h * (dv * sin + v * cos)
     cx, cy = np.cumsum(perp_x), np.cumsum(perp_y)
     big_gx, big_gy = np.cumsum(gx[::-1])[::-1], np.cumsum(gy[::-1])[::-1]
     big_h = np.cumsum((gx * cx + gy * cy)[::-1])[::-1]
@@ -260,7 +319,11 @@ def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float,
     g = rates.shape[0]
     psi = psi0 + h * np.concatenate([np.zeros((g, 1)), np.cumsum(rates, axis=1)], axis=1)
     psi_bar = psi[:, :-1] + 0.5 * h * rates
-    steps = u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
+    held = step_speeds(psi_bar, u, drift)
+    if held is None:
+        steps = u * h * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
+    else:
+        steps = h * held[0][..., None] * np.stack([np.cos(psi_bar), np.sin(psi_bar)], axis=-1)
     return psi, np.asarray(position, float)[:2] + np.cumsum(steps, axis=1) + drift_offsets(rates.shape[1], h, drift)
 
 
@@ -343,4 +406,4 @@ def distance_constraint(rates: np.ndarray, position, psi0: float, u: float, h: f
     if movers is not None and len(movers):
         d, unit, closer = with_movers(d, ro.points, movers)
         dgrad = np.where(closer[:, None], unit, dgrad)
-    return d, row_jacobian(dgrad, ro, u, h)
+    return d, row_jacobian(dgrad, ro, h)
