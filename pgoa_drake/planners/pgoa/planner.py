@@ -181,8 +181,9 @@ class PgoaPlannerConfig(TrackOptions):
     paper: 'drift' carries every predicted point by the water, h c (k + 1) after k + 1 steps,
     as if nothing steered the drift out; 'course' holds the planned headings as the course
     over ground, as the guidance flies a plan, the water changing only the speed along it
-    (:func:`~pgoa_drake.planners.pgoa.prediction.ground_speed`). Tuning vortex seeds 1-60 at
-    0.5 m/s on the Nomoto plant: 'drift' reached 55, 'course' 59 (docs/results.md, Currents)."""
+    (:func:`~pgoa_drake.planners.pgoa.prediction.ground_speed`). On the Nomoto plant at 0.5 m/s
+    (tuning vortex seeds 1-60) 'course' reached 59 where 'drift' reached 54, but with closer
+    passes (7.9 m against 15.7 m at worst), so 'drift' stays (docs/results.md, Currents)."""
     colreg: bool = False
     """Pass tracked vessels on the COLREG side (Rules 13-15; issue 14, beyond the paper): to
     starboard of one met head-on, astern of one crossing from starboard (the GIVE_WAY mode).
