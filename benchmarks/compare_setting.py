@@ -107,8 +107,7 @@ def main(argv=None) -> int:
     if not variants:
         print("error: --without-default: give at least one --set", file=sys.stderr)
         return 2
-    # The bench's own jobs and pool (workers replaced every few episodes: pydrake never
-    # frees a system), once per variant.
+    # The bench's own jobs and pool, once per variant.
     jobs = bench.make_jobs(kinds, [args.planner], seeds, bench.scenarios_dir(None))
     rows = []
     with open(args.out, "w", newline="") as f:
