@@ -1,9 +1,11 @@
 """What PGOA's iteration cap buys: every solve of one paper episode, solved again under each cap.
 
-    python benchmarks/bench_solver_iterations.py [--scenario paper_vortex] [--caps 2,3,4,6,10]
+    python benchmarks/bench_solver_iterations.py [--scenario paper_vortex] [--caps 2,3,4,6,10] \
+        [--solver snopt|ipopt]
 
 Runs the scenario once with PGOA (SNOPT) and keeps every program it solved. Each is then
-solved again from the same starts with each cap on the major iterations, and the script
+solved again from the same starts with `--solver` under each cap on its iterations (SNOPT's
+major iterations, IPOPT's iterations), and the script
 prints, per cap: the evaluations of the cost and distances per solve (total, p50, p99,
 max), the solve time (p50, p99; wall time, so quote it on a quiet machine), how far the
 result moves from the episode's own cap (the largest relative change of the cost, and of
@@ -52,7 +54,8 @@ def _settled_after(costs: list[float], final: float, tolerance: float = 1e-5) ->
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="paper_vortex", help="a scenario of scenarios/ (default paper_vortex)")
-    ap.add_argument("--caps", default="2,3,4,6,10", help="major-iteration caps to compare")
+    ap.add_argument("--caps", default="2,3,4,6,10", help="iteration caps to compare")
+    ap.add_argument("--solver", default="snopt", choices=program.SOLVERS, help="the solver of the re-solves")
     args = ap.parse_args()
     caps = [int(c) for c in args.caps.split(",")]
     scenario = load_scenario(os.path.join(ROOT, "scenarios", f"{args.scenario}.yaml"), planner="pgoa")
@@ -70,7 +73,8 @@ def main() -> None:
         episode = run_episode(scenario)
     finally:
         program.solve = solve
-    print(f"{args.scenario}: {episode.outcome}, {len(solves)} solves, cap {own_cap} major iterations")
+    print(f"{args.scenario}: {episode.outcome}, {len(solves)} solves, re-solved with {args.solver}; "
+          f"changes are against cap {own_cap}")
 
     counted = _Counted(prediction.cost_constraint_and_gradients)
     prediction.cost_constraint_and_gradients = counted
@@ -81,7 +85,7 @@ def main() -> None:
             for p, guesses, kwargs in solves:
                 counted.costs = []
                 start = time.perf_counter()
-                results[cap].append(program.solve(p, guesses, **dict(kwargs, max_iterations=cap)))
+                results[cap].append(program.solve(p, guesses, **dict(kwargs, solver=args.solver, max_iterations=cap)))
                 times[cap].append(1e3 * (time.perf_counter() - start))
                 evals[cap].append(len(counted.costs))
                 traces[cap].append(counted.costs)
@@ -105,7 +109,7 @@ def main() -> None:
         hard = [i for i in range(len(solves)) if evals[own_cap][i] > evals[lower][i]]
         total = sum(evals[own_cap][i] for i in hard)
         idle = sum(_settled_after(traces[own_cap][i], base[i].cost) for i in hard)
-        print(f"solves that used more than {lower} major iterations: {len(hard)} of {len(solves)}, "
+        print(f"solves that used more than {lower} iterations: {len(hard)} of {len(solves)}, "
               f"{total} evaluations, {idle} of them ({100.0 * idle / max(total, 1):.0f} %) after the cost "
               f"had come within 1e-5 of its final value")
 
