@@ -50,6 +50,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message}\n")
 
 
+def _add_conditions(parser: argparse.ArgumentParser, what: str) -> None:
+    """--faults, --current and --vehicle, the bench's conditions
+    (:class:`pgoa_drake.experiments.bench.Conditions`): one set of options, so that ``pgoa run``
+    and ``pgoa scenario`` give any bench row's episode as the bench ran it."""
+    parser.add_argument("--faults", metavar="SECTION.FIELD=VALUE,...",
+                        help=f"set sonar or navigation fault fields in {what}, e.g. "
+                             "sonar.clutter_rate=0.01,sonar.dropout_prob=0.05,navigation.drift_fraction=0.005")
+    parser.add_argument("--current", type=float, metavar="PEAK",
+                        help=f"give {what} a random current (uniform, eddies, a tide) drawn from its "
+                             "seed, peaking at PEAK m/s (replacing a scenario's own current)")
+    parser.add_argument("--vehicle", metavar="MODEL",
+                        help=f"vehicle model of {what}: kinematic, nomoto or remus")
+
+
 def _parser() -> argparse.ArgumentParser:
     from pgoa_drake.experiments import bench  # numpy and the standard library only
 
@@ -69,11 +83,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--html", metavar="PATH.html", help="write an animated replay (Meshcat, seen from above) "
                      "as one self-contained HTML page")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    _add_conditions(run, "the episode")
     sc = sub.add_parser("scenario", help="print the resolved scenario (random obstacles written out)")
     sc.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
     sc.add_argument("--kind", metavar="KIND", help="a bench kind instead of a file (simple, dense, vortex "
                     "or a generated family); --seed picks the map (default 1)")
     sc.add_argument("--seed", type=int, help="seed for random obstacles (a family's map)")
+    _add_conditions(sc, "the scenario")
     sub.add_parser("planners", help="list the available planners")
     b = sub.add_parser("bench", help="run many episodes (kinds x planners x seeds) and summarise them")
     b.add_argument("--kinds", default="simple,dense,vortex",
@@ -95,13 +111,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="replace a local worker after N episodes, to keep its memory flat "
                    "(default %(default)d)")
     b.add_argument("--scenarios", metavar="DIR", help="directory of the paper_*.yaml scenarios")
-    b.add_argument("--faults", metavar="SECTION.FIELD=VALUE,...",
-                   help="set sonar or navigation fault fields in every episode, e.g. "
-                        "sonar.clutter_rate=0.01,sonar.dropout_prob=0.05,navigation.drift_fraction=0.005")
-    b.add_argument("--current", type=float, metavar="PEAK",
-                   help="give every episode a random current (uniform, eddies, a tide) drawn from its "
-                        "seed, peaking at PEAK m/s")
-    b.add_argument("--vehicle", metavar="MODEL", help="vehicle model of every episode: kinematic, nomoto or remus")
+    _add_conditions(b, "every episode")
     b.add_argument("--html-failures", action="store_true",
                    help="write a Meshcat replay (OUT/replays/KIND_PLANNER_SEED.html) of every episode that did "
                    "not reach its target")
@@ -148,25 +158,35 @@ def _print_summary(m: dict) -> None:
 
 def _load(args, planner: str | None = None):
     """The scenario of ``pgoa run`` / ``pgoa scenario``: the file, or the bench's episode of
-    --kind at --seed (:func:`pgoa_drake.experiments.bench.episode_scenario`)."""
+    --kind at --seed (:func:`pgoa_drake.experiments.bench.episode_scenario`), under the
+    --faults, --current and --vehicle given, as ``pgoa bench`` sets them
+    (:func:`pgoa_drake.experiments.bench.with_conditions`, the current drawn from the seed)."""
     from pgoa_drake.experiments import bench
     from pgoa_drake.experiments.scenario import ScenarioError, check_seed, load_scenario
 
     source = f"pgoa {args.command}"
     if (args.scenario is None) == (args.kind is None):
         raise ScenarioError("", "give a scenario file or --kind KIND (one of them)", source)
+    try:
+        conditions = bench.Conditions(bench.parse_faults(args.faults), args.current, args.vehicle)
+        bench.check_conditions(conditions.current_peak, conditions.vehicle)
+    except bench.BenchError as e:   # '--OPTION: what is wrong'
+        option, _, message = str(e).partition(": ")
+        raise ScenarioError(option, message, source) from None
     if args.scenario is not None:
-        return load_scenario(args.scenario, seed=args.seed, planner=planner)
+        scenario = load_scenario(args.scenario, seed=args.seed, planner=planner)
+        return bench.with_conditions(scenario, conditions, seed=scenario.seed) if conditions else scenario
     kinds = bench.all_kinds()
     if args.kind not in kinds:
         raise ScenarioError("--kind", f"unknown kind '{args.kind}' (known: {', '.join(kinds)})", source)
     seed = 1 if args.seed is None else check_seed(args.seed, "--seed", source)
     try:
-        return bench.episode_scenario(args.kind, seed, planner)
+        scenario = bench.episode_scenario(args.kind, seed, planner)
     except ScenarioError as e:
         raise e.with_source(source) from None
     except bench.BenchError as e:
         raise ScenarioError("--kind", str(e), source) from None
+    return bench.with_conditions(scenario, conditions, seed) if conditions else scenario
 
 
 def _check_outputs(args) -> None:

@@ -342,7 +342,15 @@ def test_dev_zero_refused(tmp_path, capsys):
     (["run", "--kind", "simple", "--seed", "-3"], "pgoa run", "--seed"),
     (["scenario", "--kind", "u_trap", "--seed", "-3"], "pgoa scenario", "--seed"),
     (["run", "--kind", "nope"], "pgoa run", "--kind"),
-], ids=["kind_seed_2_63", "kind_seed_negative", "scenario_kind_seed_negative", "unknown_kind"])
+    (["run", "--kind", "simple", "--current", "9"], "pgoa run", "--current"),
+    (["run", "--kind", "simple", "--current", "nan"], "pgoa run", "--current"),
+    (["scenario", "--kind", "simple", "--current", "-0.5"], "pgoa scenario", "--current"),
+    (["run", "--kind", "simple", "--vehicle", "boat"], "pgoa run", "--vehicle"),
+    (["run", "--kind", "simple", "--faults", "sonar.nope=1"], "pgoa run", "--faults"),
+    (["scenario", "--kind", "simple", "--faults", "sonar.dropout_prob=2"], "pgoa scenario", "--faults"),
+], ids=["kind_seed_2_63", "kind_seed_negative", "scenario_kind_seed_negative", "unknown_kind",
+        "current_too_fast", "current_nan", "scenario_current_negative", "unknown_vehicle", "unknown_fault",
+        "scenario_fault_out_of_bounds"])
 def test_cli_kind_refused(argv, source, field, tmp_path, capsys):
     rc = main(argv)
     out, err = capsys.readouterr()

@@ -402,6 +402,31 @@ def test_faults_are_set_in_every_episode_and_recorded(tmp_path, capsys):
     assert json.loads((tmp_path / "faults.json").read_text()) == {"sonar": {"ping_loss_prob": 0.5}}
 
 
+def test_run_and_scenario_give_a_conditioned_rows_episode(capsys):
+    """``pgoa scenario`` / ``pgoa run`` with --faults, --current and --vehicle give the
+    episode the bench ran under those conditions: the same scenario, the same metrics."""
+    import functools
+
+    from pgoa_drake.experiments.scenario import dump_scenario, resolve_scenario
+
+    conditions = bench.Conditions(bench.parse_faults("sonar.dropout_prob=0.05"), 0.5, "nomoto")
+    options = ["--faults", "sonar.dropout_prob=0.05", "--current", "0.5", "--vehicle", "nomoto"]
+    job = bench.make_jobs(["simple"], ["pgoa"], [2], bench.scenarios_dir())[0]
+    assert main(["scenario", "--kind", "simple", "--seed", "2", *options]) == 0
+    written = capsys.readouterr().out
+    assert written == dump_scenario(resolve_scenario(bench.conditioned_job_scenario(conditions, job)))
+    job = bench.make_jobs(["simple"], ["pgoa"], [2], bench.scenarios_dir(), duration=40.0)[0]
+    assert "!NomotoModel" in written and "!EddyCurrent" in written and "dropout_prob: 0.05" in written
+    row = bench.run_job(job, functools.partial(bench.conditioned_job_scenario, conditions))
+    assert main(["run", "--kind", "simple", "--seed", "2", "--duration", "40", *options, "--json"]) == 0
+    ran = json.loads(capsys.readouterr().out)
+    assert row["outcome"] == ran["outcome"] == "timeout"
+    for key in ("path_length_m", "min_clearance_m", "max_abs_heading_rate"):
+        assert ran[key] == row[key], key
+    still = bench.run_job(job)
+    assert still["path_length_m"] != row["path_length_m"]          # the conditions were applied
+
+
 def test_current_and_vehicle_are_set_in_every_episode_and_recorded(tmp_path, capsys):
     from pgoa_drake.config import NomotoModel
     from pgoa_drake.world import currents
