@@ -17,7 +17,13 @@ from pgoa_drake import limits as lim
 class KinematicModel:
     """Eq 1-3: the heading rate follows its command at once (the paper's vehicle)."""
 
-    BOUNDS: ClassVar[dict] = {}
+    heading_gain: float = 1.0
+    """Gain of the guidance's heading controller on this vehicle, unless
+    ``LosConfig.heading_gain`` is set [1/s]. The rate follows its command at once, so the
+    heading loop is first order and stable at any gain: 1.0 turns a 10 deg error into a
+    10 deg/s command (the code's gain since its start, which every kinematic result uses)."""
+
+    BOUNDS: ClassVar[dict] = {"heading_gain": lim.positive(100.0, "1/s")}
 
 
 @dc.dataclass
@@ -42,9 +48,20 @@ class NomotoModel:
     rate_gain: float = 2.0
     """Autopilot gain on the heading-rate error [-]: delta_cmd = (r_cmd + g (r_cmd - r)) / K,
     so the rate answers with time constant T / (1 + g) while the rudder is not saturated."""
+    heading_gain: float = 0.3
+    """Gain of the guidance's heading controller on this vehicle, unless
+    ``LosConfig.heading_gain`` is set [1/s]. Any heading error above a few degrees saturates
+    the rudder, and the rudder takes 7 s from one stop to the other, so the rate lags its
+    command by seconds. At the kinematic vehicle's 1.0 the heading loop then limit-cycles:
+    held on a fixed heading at 2 m/s it swings by 16.8 deg for ever, and in episodes it
+    reversed a full-rate command 46-85 times where the kinematic vehicle did 0-5. 0.3 is the
+    largest of 1.0, 0.7, 0.5, 0.4 and 0.3 with which heading steps of 10, 30 and 90 deg, at
+    the cruise and at the avoidance speed, settle without overshoot (0.4 overshoots by up to
+    2.9 deg; ``tests/test_nomoto.py``)."""
 
     BOUNDS: ClassVar[dict] = {"time_constant_prime": lim.positive(100.0), "max_rudder_deg": lim.positive(90.0, "deg"),
-                              "rudder_rate_deg_s": lim.positive(1000.0, "deg/s"), "rate_gain": lim.at_least(0.0, 100.0)}
+                              "rudder_rate_deg_s": lim.positive(1000.0, "deg/s"), "rate_gain": lim.at_least(0.0, 100.0),
+                              "heading_gain": lim.positive(100.0, "1/s")}
 
 
 @dc.dataclass
@@ -118,6 +135,11 @@ class RemusModel:
     speed_time_constant_s: float = 2.0
     """The speed loop asks for the acceleration (u_cmd - u) / this, within
     AuvConfig.max_acceleration [s]."""
+    heading_gain: float = 1.0
+    """Gain of the guidance's heading controller on this vehicle, unless
+    ``LosConfig.heading_gain`` is set [1/s]. The fin's lag is short (0.5 s for the 10 deg of a
+    full-rate turn), and at 1.0 heading steps of 10-90 deg settle with at most 2.2 deg of
+    overshoot and no sustained swing (``tests/test_remus.py``)."""
 
     BOUNDS: ClassVar[dict] = {
         "reference_length": lim.positive(1000.0, "m"), "mass": lim.positive(1e9, "kg"),
@@ -129,7 +151,7 @@ class RemusModel:
         **{name: lim.at_least(-1e9, 0.0) for name in ("x_uu", "y_vv", "n_rr")},
         "max_fin_deg": lim.positive(90.0, "deg"), "fin_rate_deg_s": lim.positive(1000.0, "deg/s"),
         "rate_gain": lim.at_least(0.0, 1000.0), "rate_integral_gain": lim.at_least(0.0, 1000.0),
-        "speed_time_constant_s": lim.positive(1000.0, "s")}
+        "speed_time_constant_s": lim.positive(1000.0, "s"), "heading_gain": lim.positive(100.0, "1/s")}
 
 
 VehicleModel = Union[KinematicModel, NomotoModel, RemusModel]
@@ -253,15 +275,17 @@ class LosConfig:
 
     lookahead: float = 20.0
     """Delta [m] of Eq 44 and 46."""
-    heading_gain: float = 1.0
-    """Proportional gain from heading error [rad] to heading-rate command [rad/s]."""
+    heading_gain: float | None = None
+    """Proportional gain from heading error [rad] to heading-rate command [rad/s] [1/s];
+    None (the default): the vehicle model's own ``heading_gain`` (1.0 for the paper's
+    kinematic vehicle, 0.3 for the Nomoto one, whose rudder lag makes 1.0 limit-cycle)."""
     law: str = "los"
     """'los': the paper's line of sight (Eq 43-44); 'ilos': integral LOS, which removes the
     cross-track offset a current leaves (beyond the paper; ``guidance.los.ilos_point_heading``)."""
     integral_gain: float = 1.0
     """sigma of integral LOS [-]: weight of the cross-track integral against the error."""
 
-    BOUNDS: ClassVar[dict] = {"lookahead": lim.DISTANCE, "heading_gain": lim.positive(100.0, "1/s"),
+    BOUNDS: ClassVar[dict] = {"lookahead": lim.DISTANCE, "heading_gain": lim.Maybe(lim.positive(100.0, "1/s")),
                               "law": lim.OneOf(("los", "ilos")), "integral_gain": lim.at_least(0.0, 100.0)}
 
 

@@ -1,5 +1,6 @@
 """LOS guidance (Eq 43-46) for geometries whose answer is known by hand."""
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -79,6 +80,22 @@ def test_los_guidance_system_through_context():
     rate = system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0]
     assert rate == pytest.approx(-3.5 / 25.0)               # -30 deg error saturates right turn
     assert system.GetOutputPort("speed_cmd").Eval(ctx)[0] == 3.5
+
+
+def test_the_heading_gain_is_the_vehicle_models_unless_the_guidance_sets_one():
+    """LosConfig.heading_gain None (the default) takes the model's: 1.0 kinematic, 0.3
+    Nomoto (tests/test_nomoto.py says why); a number set in the guidance wins."""
+    from pgoa_drake.config import NomotoModel
+
+    error = 0.1                                              # rad, small: no saturation
+    for auv, los, gain in ((AuvConfig(), LosConfig(), 1.0),
+                           (dc.replace(AuvConfig(), model=NomotoModel()), LosConfig(), 0.3),
+                           (dc.replace(AuvConfig(), model=NomotoModel()), LosConfig(heading_gain=0.8), 0.8)):
+        system = LosGuidance(auv, los)
+        ctx = system.CreateDefaultContext()
+        system.GetInputPort("state").FixValue(ctx, [0.0, 0.0, 0.0, 3.5])
+        system.GetInputPort("guidance").FixValue(ctx, guidance_vector.heading(error, 3.5))
+        assert system.GetOutputPort("heading_rate_cmd").Eval(ctx)[0] == pytest.approx(gain * error)
 
 
 def test_los_speed_needs_only_the_guidance_input():

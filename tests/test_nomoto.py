@@ -112,3 +112,26 @@ def test_the_paper_scenarios_are_reached_on_the_nomoto_plant(name):
     ep = run_episode(dc.replace(scenario, auv=dc.replace(scenario.auv, model=NomotoModel())))
     assert ep.outcome == "reached"
     assert ep.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
+
+
+# -- the heading loop under the guidance's heading controller --------------------------
+
+@pytest.mark.parametrize("speed", [AUV.cruise_speed, AUV.avoidance_speed])
+@pytest.mark.parametrize("step_deg", [10.0, 30.0, 90.0])
+def test_the_models_heading_gain_settles_heading_steps_without_overshoot(speed, step_deg):
+    from pgoa_drake.vehicle.heading_loop import step_response
+
+    r = step_response(AUV, MODEL.heading_gain, speed, step_deg)
+    assert r.overshoot_deg <= 0.1 and r.swing_deg <= 0.1
+    assert r.settle_s <= 25.0
+
+
+def test_the_kinematic_vehicles_gain_limit_cycles_on_the_rudder():
+    """The family behind NomotoModel.heading_gain: at the kinematic vehicle's 1.0 the rudder's
+    lag keeps the heading swinging (16.8 deg peak to peak at 2 m/s), and it overshoots at
+    cruise speed; 0.4 still overshoots by more than 1 deg."""
+    from pgoa_drake.vehicle.heading_loop import step_response
+
+    assert step_response(AUV, 1.0, AUV.avoidance_speed, 10.0).swing_deg > 10.0
+    assert step_response(AUV, 1.0, AUV.cruise_speed, 30.0).overshoot_deg > 10.0
+    assert step_response(AUV, 0.4, AUV.avoidance_speed, 30.0).overshoot_deg > 1.0

@@ -88,6 +88,17 @@ def test_a_rate_step_settles_within_3_s_with_under_10_percent_overshoot():
     assert r[-1] == pytest.approx(r_cmd, rel=1e-4)
 
 
+@pytest.mark.parametrize("speed", [AUV.cruise_speed, AUV.avoidance_speed])
+def test_the_models_heading_gain_settles_heading_steps_with_little_overshoot(speed):
+    """RemusModel.heading_gain (1.0, the kinematic vehicle's): the fin's short lag leaves at
+    most 2.2 deg of overshoot on heading steps of 10-90 deg, and no sustained swing."""
+    from pgoa_drake.vehicle.heading_loop import step_response
+
+    for step_deg in (10.0, 30.0, 90.0):
+        r = step_response(AUV, AUV.model.heading_gain, speed, step_deg)
+        assert r.overshoot_deg <= 2.5 and r.swing_deg <= 0.1, step_deg
+
+
 @pytest.mark.parametrize("u", [1.0, 2.0, 3.5])
 def test_the_planners_full_rate_turn_on_r_turn_is_flown_inside_the_fin_limit(u):
     """A full turn at the bound the planners use (u / R_turn) is flown on R_turn, the fin short of

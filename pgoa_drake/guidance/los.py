@@ -79,11 +79,18 @@ def speed_command(guidance: np.ndarray, auv: AuvConfig) -> float:
     return max(float(guidance[7]), 0.0)
 
 
+def heading_gain(los: LosConfig, auv: AuvConfig) -> float:
+    """The heading controller's gain [1/s]: ``los.heading_gain`` if set, else the vehicle
+    model's own (a vehicle whose steering lags needs a lower one to keep the loop from
+    limit-cycling: :class:`~pgoa_drake.config.NomotoModel`)."""
+    return auv.model.heading_gain if los.heading_gain is None else los.heading_gain
+
+
 def heading_rate_command(state: np.ndarray, guidance: np.ndarray, auv: AuvConfig,
                          los: LosConfig, integral: float = 0.0) -> float:
     """The heading-rate command for `guidance` at `state` = [x, y, psi, u] (Eq 43-46).
 
-    Heading control is proportional on the wrapped heading error, with the arc's
+    Heading control is proportional (:func:`heading_gain`) on the wrapped heading error, with the arc's
     feed-forward turn rate direction * u / R in ARC mode, clipped to the turn-rate limit.
     A non-finite guidance vector holds the heading. With ``los.law`` 'ilos' a POINT is
     followed by integral LOS with the cross-track integral `integral` [m].
@@ -106,7 +113,7 @@ def heading_rate_command(state: np.ndarray, guidance: np.ndarray, auv: AuvConfig
         psi_d = float(guidance[1])
     else:
         psi_d = psi
-    rate = feed_forward + los.heading_gain * float(wrap_angle(psi_d - psi))
+    rate = feed_forward + heading_gain(los, auv) * float(wrap_angle(psi_d - psi))
     r_max = auv.max_heading_rate(u)
     return min(max(rate, -r_max), r_max)
 
