@@ -112,6 +112,17 @@ def test_the_paper_scenarios_are_reached_on_the_nomoto_plant(name):
     ep = run_episode(dc.replace(scenario, auv=dc.replace(scenario.auv, model=NomotoModel())))
     assert ep.outcome == "reached"
     assert ep.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
+    # No limit cycle in the heading loop: at the kinematic vehicle's gain of 1.0 these
+    # episodes swung the command from a hard turn one way to the other 41-93 times.
+    assert _hard_reversals(ep.log["t"], ep.log["heading_rate_cmd"][:, 0], 0.04) <= 5
+
+
+def _hard_reversals(t, rate, level: float, within_s: float = 3.0) -> int:
+    """How often the command goes from beyond `level` [rad/s] one way to beyond it the other
+    way within `within_s` seconds."""
+    hard = np.flatnonzero(np.abs(rate) > level)
+    turned = np.sign(rate[hard])
+    return int(np.sum((turned[1:] != turned[:-1]) & (np.diff(t[hard]) < within_s)))
 
 
 # -- the heading loop under the guidance's heading controller --------------------------
