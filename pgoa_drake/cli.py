@@ -162,7 +162,7 @@ def _load(args, planner: str | None = None):
     --faults, --current and --vehicle given, as ``pgoa bench`` sets them
     (:func:`pgoa_drake.experiments.bench.with_conditions`, the current drawn from the seed)."""
     from pgoa_drake.experiments import bench
-    from pgoa_drake.experiments.scenario import ScenarioError, check_seed, load_scenario
+    from pgoa_drake.experiments.scenario import ScenarioError, check_seed, load_scenario, validate_scenario
 
     source = f"pgoa {args.command}"
     if (args.scenario is None) == (args.kind is None):
@@ -175,7 +175,12 @@ def _load(args, planner: str | None = None):
         raise ScenarioError(option, message, source) from None
     if args.scenario is not None:
         scenario = load_scenario(args.scenario, seed=args.seed, planner=planner)
-        return bench.with_conditions(scenario, conditions, seed=scenario.seed) if conditions else scenario
+        if not conditions:
+            return scenario
+        # A file's own vehicle may not take the model given (a REMUS too wide for its R_turn).
+        scenario = bench.with_conditions(scenario, conditions, seed=scenario.seed)
+        validate_scenario(scenario)
+        return scenario
     kinds = bench.all_kinds()
     if args.kind not in kinds:
         raise ScenarioError("--kind", f"unknown kind '{args.kind}' (known: {', '.join(kinds)})", source)

@@ -357,6 +357,16 @@ def test_cli_kind_refused(argv, source, field, tmp_path, capsys):
     assert_refused(rc, out, err, source, field, "", tmp_path, keep=())
 
 
+def test_a_vehicle_the_files_auv_cannot_take_is_refused(tmp_path, capsys):
+    """--vehicle on a scenario file is checked against the file's auv: a REMUS whose full-fin
+    turn is wider than the file's R_turn gets one line, before any output."""
+    path = tmp_path / "bad.yaml"
+    path.write_text("mission: [{position: [500, 500]}]\nauv: {min_turn_radius: 5.0}\n")
+    rc = main(["run", str(path), "--vehicle", "remus", "--log", str(tmp_path / "x.csv")])
+    out, err = capsys.readouterr()
+    assert_refused(rc, out, err, path, "auv.model", "wider than auv.min_turn_radius", tmp_path)
+
+
 def test_every_config_field_has_a_bound():
     """check_fields raises TypeError for a field without a bound: the defaults of every config pass."""
     configs = [Scenario(mission=[Waypoint()], obstacles=[VortexObstacle(), WallObstacle([[0, 0], [1, 1]])],
