@@ -3,7 +3,7 @@
 model's ``heading_gain`` is chosen by (beyond the paper, whose vehicle turns at its
 command at once).
 
-The controller commands r = clip(k (psi_d - psi), +-u / R_turn). On a vehicle whose rate
+The controller commands r = clip(k (psi_d - psi), +-u / R_turn) (the guidance's HEADING law). On a vehicle whose rate
 lags its command (a rate-limited rudder), too high a gain k overshoots and, at the
 avoidance speed, limit-cycles.
 """
@@ -15,7 +15,8 @@ import math
 
 import numpy as np
 
-from pgoa_drake.config import AuvConfig, NomotoModel, RemusModel
+from pgoa_drake.config import AuvConfig, LosConfig, NomotoModel, RemusModel
+from pgoa_drake.guidance import los, vector
 from pgoa_drake.vehicle import kinematics, nomoto, remus
 
 
@@ -52,11 +53,11 @@ def step_response(auv: AuvConfig, gain: float, speed: float, step_deg: float, se
     for _ in range(int(round(30.0 / auv.dt))):        # settle the speed (and any sway) first
         s = step(s, 0.0, speed)
     s[2] = 0.0
-    target, bound = math.radians(step_deg), auv.max_heading_rate(speed)
+    # The guidance's own law, asked to hold the new heading at this speed.
+    command, gains = vector.heading(math.radians(step_deg), speed), LosConfig(heading_gain=gain)
     psi = np.empty(int(round(seconds / auv.dt)))
     for k in range(len(psi)):
-        error = float(kinematics.wrap_angle(target - s[2]))
-        s = step(s, min(max(gain * error, -bound), bound), speed)
+        s = step(s, los.heading_rate_command(s[:4], command, auv, gains), speed)
         psi[k] = s[2]
     psi = np.degrees(np.unwrap(psi))
     outside = np.flatnonzero(np.abs(psi - step_deg) > band_deg)
