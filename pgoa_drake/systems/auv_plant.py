@@ -6,23 +6,12 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from pgoa_drake.config import AuvConfig, NomotoModel, RemusModel
-from pgoa_drake.vehicle import kinematics as vehicle
-from pgoa_drake.vehicle import nomoto, remus
+from pgoa_drake.config import AuvConfig
+from pgoa_drake.vehicle import models
+from pgoa_drake.vehicle.models import STEERING_FIELDS, extra_fields  # noqa: F401 (the plant's layout)
 from pgoa_drake.systems.lifetime import weak_calc
 
 STATE_FIELDS = ("x", "y", "psi", "u")
-STEERING_FIELDS = ("r", "delta")
-"""The extra state of the Nomoto model: heading rate [rad/s], rudder angle [rad]."""
-
-
-def extra_fields(config: AuvConfig) -> tuple[str, ...]:
-    """The state `config.model` has beyond [x, y, psi, u] (the ``steering`` output)."""
-    if isinstance(config.model, NomotoModel):
-        return STEERING_FIELDS
-    if isinstance(config.model, RemusModel):
-        return remus.EXTRA_FIELDS
-    return ()
 
 
 class AuvPlant(LeafSystem):
@@ -43,7 +32,7 @@ class AuvPlant(LeafSystem):
         self.config = config
         self.extra = extra_fields(config)
         self.steered = bool(self.extra)
-        self._remus = remus.RemusDynamics.of(config, config.model) if isinstance(config.model, RemusModel) else None
+        self._model_step = models.stepper(config)
         self._heading_rate = self.DeclareVectorInputPort("heading_rate_cmd", 1)
         self._speed = self.DeclareVectorInputPort("speed_cmd", 1)
         self._water = self.DeclareVectorInputPort("water_velocity", 2) if in_current else None
@@ -73,13 +62,7 @@ class AuvPlant(LeafSystem):
         r = self._heading_rate.Eval(context)[0]
         u_cmd = self._speed.Eval(context)[0]
         water = (0.0, 0.0) if self._water is None else self._water.Eval(context)
-        if self._remus is not None:
-            new = remus.step(x, r, u_cmd, self._remus, water)
-        elif self.steered:
-            new = nomoto.step(x, r, u_cmd, self.config, self.config.model, water)
-        else:
-            new = vehicle.step(x, r, u_cmd, self.config, water)
-        discrete_state.set_value(self._state_index, new)
+        discrete_state.set_value(self._state_index, self._model_step(x, r, u_cmd, water))
         return EventStatus.Succeeded()
 
     def set_state(self, context, state) -> None:

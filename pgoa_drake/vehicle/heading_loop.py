@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from pgoa_drake.config import AuvConfig, LosConfig, NomotoModel, RemusModel
+from pgoa_drake.config import AuvConfig, LosConfig
 from pgoa_drake.guidance import los, vector
-from pgoa_drake.vehicle import kinematics, nomoto, remus
+from pgoa_drake.vehicle import models
 
 
 @dc.dataclass(frozen=True)
@@ -33,23 +33,13 @@ class StepResponse:
     limit cycle) when it does not die out."""
 
 
-def _stepper(auv: AuvConfig):
-    """(initial extra state, step(state, r_cmd, u)) of `auv`'s model."""
-    model = auv.model
-    if isinstance(model, NomotoModel):
-        return np.zeros(2), lambda s, r, u: nomoto.step(s, r, u, auv, model)
-    if isinstance(model, RemusModel):
-        dyn = remus.RemusDynamics.of(auv, model)
-        return np.zeros(len(remus.EXTRA_FIELDS)), lambda s, r, u: remus.step(s, r, u, dyn)
-    return np.zeros(0), lambda s, r, u: kinematics.step(s, r, u, auv)
-
-
 def step_response(auv: AuvConfig, gain: float, speed: float, step_deg: float, seconds: float = 120.0,
                   band_deg: float = 2.0) -> StepResponse:
     """The heading held at 0 and then commanded to `step_deg` [deg] with `gain` [1/s], at
     `speed` [m/s] (settled first, straight ahead) on `auv`'s model, for `seconds`."""
-    extra, step = _stepper(auv)
-    s = np.concatenate([[0.0, 0.0, 0.0, speed], extra])
+    model_step = models.stepper(auv)
+    step = lambda s, r, u: model_step(s, r, u, (0.0, 0.0))   # noqa: E731 (still water)
+    s = np.concatenate([[0.0, 0.0, 0.0, speed], np.zeros(len(models.extra_fields(auv)))])
     for _ in range(int(round(30.0 / auv.dt))):        # settle the speed (and any sway) first
         s = step(s, 0.0, speed)
     s[2] = 0.0
