@@ -2,7 +2,8 @@
 
     python benchmarks/check_vessel_targets.py EPISODES.csv [EPISODES.csv ...] --seeds 1-10
 
-Per kind and planner: episodes, share reached, collisions (and how many with a vessel),
+Rows are the vessel encounter kinds' and those of any kind run with ``--vessels``. Per kind
+and planner: episodes, share reached, collisions (and how many with a vessel),
 encounters, how many passed closer than D_s, the least CPA, and the encounters the COLREG
 rules cover (head-on, crossing from starboard) with how many were passed on the rule's
 side. Then each planner against the targets (>= 98 % reached, 0 collisions, CPA >= D_s in
@@ -54,7 +55,8 @@ def main(argv: list[str]) -> int:
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    rows = [r for r in rows if str(r["kind"]).startswith("vessel_")]
+    # The encounter kinds, and any kind a bench ran with --vessels.
+    rows = [r for r in rows if str(r["kind"]).startswith("vessel_") or _encounters(r) > 0]
     if not rows:
         print("error: no vessel episodes in the given tables and seeds", file=sys.stderr)
         return 2

@@ -74,11 +74,12 @@ def main(argv=None) -> int:
     ap.add_argument("--current", type=float, metavar="PEAK", help="as pgoa bench --current")
     ap.add_argument("--vehicle", metavar="MODEL", help="as pgoa bench --vehicle")
     ap.add_argument("--faults", metavar="SECTION.FIELD=V,...", help="as pgoa bench --faults")
+    ap.add_argument("--vessels", type=int, metavar="N", help="as pgoa bench --vessels")
     ap.add_argument("--without-default", action="store_true",
                     help="run only the --set variants (the default's rows are already at hand)")
     args = ap.parse_args(argv)
     try:
-        bench.check_conditions(args.current, args.vehicle)
+        bench.check_conditions(args.current, args.vehicle, args.vessels)
         faults = bench.parse_faults(args.faults)
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
@@ -88,7 +89,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     sections = {"": PLANNERS[args.planner].config_type, **SECTIONS}
-    conditions = bench.Conditions(faults, args.current, args.vehicle)
+    conditions = bench.Conditions(faults, args.current, args.vehicle, args.vessels)
     kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds")
     seeds = bench.parse_seeds(args.seeds)
     variants = [] if args.without_default else [("default", {})]

@@ -51,7 +51,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _add_conditions(parser: argparse.ArgumentParser, what: str) -> None:
-    """--faults, --current and --vehicle, the bench's conditions
+    """--faults, --current, --vehicle and --vessels, the bench's conditions
     (:class:`pgoa_drake.experiments.bench.Conditions`): one set of options, so that ``pgoa run``
     and ``pgoa scenario`` give any bench row's episode as the bench ran it."""
     parser.add_argument("--faults", metavar="SECTION.FIELD=VALUE,...",
@@ -62,6 +62,9 @@ def _add_conditions(parser: argparse.ArgumentParser, what: str) -> None:
                              "seed, peaking at PEAK m/s (replacing a scenario's own current)")
     parser.add_argument("--vehicle", metavar="MODEL",
                         help=f"vehicle model of {what}: kinematic, nomoto or remus")
+    parser.add_argument("--vessels", type=int, metavar="N",
+                        help=f"add 1-N vessels (drawn from the seed) crossing the route of {what} at "
+                             "0.5-2 m/s, clear of its static obstacles, and the tracker")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -168,8 +171,8 @@ def _load(args, planner: str | None = None):
     if (args.scenario is None) == (args.kind is None):
         raise ScenarioError("", "give a scenario file or --kind KIND (one of them)", source)
     try:
-        conditions = bench.Conditions(bench.parse_faults(args.faults), args.current, args.vehicle)
-        bench.check_conditions(conditions.current_peak, conditions.vehicle)
+        conditions = bench.Conditions(bench.parse_faults(args.faults), args.current, args.vehicle, args.vessels)
+        bench.check_conditions(conditions.current_peak, conditions.vehicle, conditions.vessels)
     except bench.BenchError as e:   # '--OPTION: what is wrong'
         option, _, message = str(e).partition(": ")
         raise ScenarioError(option, message, source) from None
@@ -305,7 +308,7 @@ def _cmd_bench(args) -> int:
                                    scenarios=directory, wall_limit_s=args.episode_timeout,
                                    resume=args.resume,
                                    episodes_per_worker=args.episodes_per_worker, faults=faults,
-                                   current_peak=args.current, vehicle=args.vehicle,
+                                   current_peak=args.current, vehicle=args.vehicle, vessels=args.vessels,
                                    html_failures=args.html_failures)
     except (bench.BenchError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)

@@ -348,9 +348,11 @@ def test_dev_zero_refused(tmp_path, capsys):
     (["run", "--kind", "simple", "--vehicle", "boat"], "pgoa run", "--vehicle"),
     (["run", "--kind", "simple", "--faults", "sonar.nope=1"], "pgoa run", "--faults"),
     (["scenario", "--kind", "simple", "--faults", "sonar.dropout_prob=2"], "pgoa scenario", "--faults"),
+    (["run", "--kind", "simple", "--vessels", "0"], "pgoa run", "--vessels"),
+    (["scenario", "--kind", "dense", "--vessels", "11"], "pgoa scenario", "--vessels"),
 ], ids=["kind_seed_2_63", "kind_seed_negative", "scenario_kind_seed_negative", "unknown_kind",
         "current_too_fast", "current_nan", "scenario_current_negative", "unknown_vehicle", "unknown_fault",
-        "scenario_fault_out_of_bounds"])
+        "scenario_fault_out_of_bounds", "no_vessels", "too_many_vessels"])
 def test_cli_kind_refused(argv, source, field, tmp_path, capsys):
     rc = main(argv)
     out, err = capsys.readouterr()

@@ -443,14 +443,16 @@ def test_current_and_vehicle_are_set_in_every_episode_and_recorded(tmp_path, cap
     g = np.stack(np.meshgrid(np.linspace(0, 2000, 41), np.linspace(0, 2000, 41)), axis=-1)
     for t in (0.0, 1000.0, 5000.0):
         assert np.hypot(*currents.water_velocity(scenario.current, g, t).T).max() <= 0.5 + 1e-9
-    assert main(["bench", *TINY, "--current", "0.3", "--vehicle", "nomoto", "--out", str(tmp_path)]) == 0
-    assert json.loads((tmp_path / "conditions.json").read_text()) == {"current_peak_m_s": 0.3, "vehicle": "nomoto"}
+    assert main(["bench", *TINY, "--current", "0.3", "--vehicle", "nomoto", "--vessels", "2", "--out", str(tmp_path)]) == 0
+    assert json.loads((tmp_path / "conditions.json").read_text()) == {"current_peak_m_s": 0.3, "vehicle": "nomoto",
+                                                                      "max_vessels": 2}
 
 
 @pytest.mark.parametrize("argv,message", [
     (["--current", "0"], "--current: must be > 0 and <= 5 m/s, got 0"),
     (["--current", "nan"], "--current: must be > 0"),
     (["--vehicle", "submarine"], "--vehicle: must be one of kinematic, nomoto, remus, got 'submarine'"),
+    (["--vessels", "-1"], "--vessels: must be an integer in [1, 10], got -1"),
 ])
 def test_bad_current_or_vehicle_refused_in_one_line(argv, message, tmp_path, capsys):
     assert main(["bench", *TINY, *argv, "--out", str(tmp_path / "o")]) == 2

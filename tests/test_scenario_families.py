@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import shapely
 
-from pgoa_drake.experiments import bench
+from pgoa_drake.experiments import bench, families
 
 from pgoa_drake.experiments import oracle
 from pgoa_drake.cli import main
@@ -163,3 +163,71 @@ def test_bench_runs_a_family_by_name(tmp_path):
     assert [(r["kind"], r["seed"]) for r in rows] == [("long_wall", 1), ("long_wall", 2)]
     assert all(r["outcome"] in ("timeout", "collision", "reached") and r["error"] is None for r in rows)
     assert rows[0]["scenario"] == "long_wall_1" and rows[0]["oracle_length_m"] > 0
+
+
+# -- traffic crossing any kind's route (--vessels) ---------------------------------------------------
+def _traffic_scenario(kind: str, seed: int, vessels: int = 5):
+    job = bench.make_jobs([kind], ["pgoa"], [seed], bench.scenarios_dir() if kind in bench.KINDS else None)[0]
+    return bench.conditioned_job_scenario(bench.Conditions({}, None, None, vessels), job)
+
+
+def _route_distance(s, points: np.ndarray) -> np.ndarray:
+    legs = shapely.LineString([s.start.position] + [w.position for w in s.mission])
+    return shapely.distance(shapely.points(points), legs)
+
+
+@pytest.mark.parametrize("kind,seeds", [("simple", (1, 2, 3)), ("dense", (1, 2)), ("vortex", (1, 2)),
+                                        ("c_trap", (1, 2)), ("cluttered", (1,))])
+def test_traffic_crosses_the_route_and_keeps_clear_of_every_static_obstacle(kind, seeds):
+    for seed in seeds:
+        s = _traffic_scenario(kind, seed)
+        validate_scenario(s)
+        assert s.tracking is not None and s.random_obstacles is None
+        assert 1 <= len(s.moving_obstacles) <= 5
+        statics = shapely.union_all([obstacle_polygon(o) for o in s.obstacles])
+        x0, y0, x1, y1 = s.world.bounds
+        for m in s.moving_obstacles:
+            body = MovingBody.of(m)
+            assert VESSEL_SPEEDS[0] <= m.motion.speed <= VESSEL_SPEEDS[1]
+            assert 5.0 - 1e-9 <= np.ptp(np.asarray(m.shape)[:, 0]) <= 60.0 + 1e-9
+            t = np.arange(0.0, s.duration, 1.0)
+            xy = body.poses(t)[:, :2]
+            inside = (xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)
+            assert inside[0]                                    # starts in the world
+            in_world = xy[: np.argmin(inside) if not inside.all() else len(t)]
+            gap = shapely.distance(shapely.points(in_world), statics).min()
+            assert gap >= body.radius + families.TRAFFIC_CLEARANCE - 1e-6, (kind, seed, gap)
+            assert _route_distance(s, xy).min() < 3.0            # it crosses the route
+            start_gap = body.polygon_at(0.0).distance(shapely.Point(s.start.position))
+            assert start_gap >= s.auv.safety_distance + families.TRAFFIC_CLEARANCE
+
+
+def test_traffic_is_drawn_from_the_seed_apart_from_the_map():
+    a, again, other = _traffic_scenario("dense", 2), _traffic_scenario("dense", 2), _traffic_scenario("dense", 3)
+    assert a.moving_obstacles == again.moving_obstacles and a.moving_obstacles != other.moving_obstacles
+    plain = bench.job_scenario(bench.make_jobs(["dense"], ["pgoa"], [2], bench.scenarios_dir())[0])
+    from pgoa_drake.experiments.scenario import resolve_scenario
+    assert resolve_scenario(plain).obstacles == a.obstacles          # the map itself is untouched
+    assert max(len(_traffic_scenario("simple", seed, 1).moving_obstacles) for seed in range(1, 6)) == 1
+
+
+def test_a_route_walled_in_on_both_sides_gets_no_traffic():
+    """Every track that crosses the route would cross one of the two walls beside it."""
+    from pgoa_drake.experiments.scenario import PolygonObstacle, Scenario, StartConfig, Waypoint, WorldConfig
+    import dataclasses as dc
+    walls = [PolygonObstacle(vertices=[[0.0, y], [2000.0, y], [2000.0, y + 10.0], [0.0, y + 10.0]]) for y in (930.0, 1060.0)]
+    s = dc.replace(Scenario(), world=WorldConfig([0.0, 0.0, 2000.0, 2000.0]), obstacles=walls,
+                   start=StartConfig(position=[200.0, 1000.0], psi_deg=0.0), mission=[Waypoint([1800.0, 1000.0])])
+    assert families.traffic(s, 5, np.random.default_rng(1)) == []
+    short = dc.replace(s, obstacles=[], mission=[Waypoint([450.0, 1000.0])])   # 250 m: nowhere to cross
+    assert families.traffic(short, 5, np.random.default_rng(1)) == []
+    open_water = dc.replace(s, obstacles=[])
+    assert len(families.traffic(open_water, 5, np.random.default_rng(1))) >= 1
+
+
+def test_scenario_command_writes_the_traffic_it_runs_with(capsys):
+    from pgoa_drake.experiments.scenario import dump_scenario, resolve_scenario
+    assert main(["scenario", "--kind", "simple", "--seed", "3", "--vessels", "4"]) == 0
+    written = capsys.readouterr().out
+    assert written == dump_scenario(resolve_scenario(_traffic_scenario("simple", 3, 4)))
+    assert "moving_obstacles:" in written and "tracking:" in written

@@ -385,17 +385,93 @@ def vessel_overtaken(rng: np.random.Generator) -> Layout:
         _on_course(rng, m, h + side * math.radians(rng.uniform(5.0, 20.0)), rng.uniform(*OVERTAKING_SPEEDS), t)])
 
 
+def _crossing(rng: np.random.Generator, meet, heading: float, along_route: float) -> MovingObstacle:
+    """A vessel crossing a route of direction `heading` [rad] from either side, 45-135 deg
+    off it, on a collision course with an AUV that flies `along_route` [m] to `meet` at
+    cruise speed."""
+    side = rng.choice([1.0, -1.0])
+    return _on_course(rng, meet, heading + side * math.radians(rng.uniform(45.0, 135.0)),
+                      rng.uniform(*VESSEL_SPEEDS), along_route / CRUISE)
+
+
 def vessel_traffic(rng: np.random.Generator) -> Layout:
     # 2-5 vessels crossing the route from either side, met 200-1200 m along it.
     def vessels(rng, start, h, _t, _m):
         along = np.array([math.cos(h), math.sin(h)])
-        out = []
-        for d in np.sort(rng.uniform(200.0, 1200.0, int(rng.integers(2, 6)))):
-            side = rng.choice([1.0, -1.0])
-            out.append(_on_course(rng, start + d * along, h + side * math.radians(rng.uniform(45.0, 135.0)),
-                                  rng.uniform(*VESSEL_SPEEDS), d / CRUISE))
-        return out
+        return [_crossing(rng, start + d * along, h, d)
+                for d in np.sort(rng.uniform(200.0, 1200.0, int(rng.integers(2, 6))))]
     return _encounter(rng, vessels)
+
+
+TRAFFIC_FROM = 200.0
+"""Traffic (:func:`traffic`) crosses the route no nearer its start than this [m]..."""
+TRAFFIC_BEFORE_END = 100.0
+"""... and no nearer its last target than this [m]."""
+TRAFFIC_CLEARANCE = 10.0
+"""How far a traffic vessel's whole track in the world stays from every static obstacle,
+beyond the vessel's own radius [m]: vessels sail round islands, not through them."""
+TRAFFIC_ATTEMPTS = 30
+"""Draws per traffic vessel before it is left out (a map may have no room for it)."""
+
+
+def _route(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """The straight legs start -> each target: (K + 1, 2) corners and (K + 1,) distance along."""
+    corners = np.array([scenario.start.position] + [w.position for w in scenario.mission], float)
+    return corners, np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(corners, axis=0).T))])
+
+
+def _track_in_world(body: MovingBody, bounds, duration: float) -> shapely.LineString:
+    """Where a constant-velocity `body` goes from t = 0 until it leaves `bounds` or the
+    episode ends."""
+    x0, y0, h = body.poses(np.zeros(1))[0]
+    speed = body.top_speed
+    exits = [duration]
+    for v, lo, hi, p in ((speed * math.cos(h), bounds[0], bounds[2], x0), (speed * math.sin(h), bounds[1], bounds[3], y0)):
+        if abs(v) > 1e-12:
+            exits.append(max((hi - p) / v, (lo - p) / v))
+    t = max(min(exits), 0.0)
+    return shapely.LineString([(x0, y0), tuple(body.poses(np.array([t]))[0, :2])])
+
+
+def traffic(scenario: Scenario, max_vessels: int, rng: np.random.Generator) -> list[MovingObstacle]:
+    """1 to `max_vessels` vessels (how many drawn from `rng`) crossing the straight legs of
+    `scenario`'s mission (a resolved scenario: its obstacles written out), each as in
+    ``vessel_traffic``: 5-60 m long, 0.5-2 m/s, 45-135 deg off the leg, on a collision
+    course with an AUV flying the legs at cruise speed, met TRAFFIC_FROM along the route to
+    TRAFFIC_BEFORE_END before its end. A vessel is kept only if it starts in the world,
+    D_s + TRAFFIC_CLEARANCE from the AUV's start and clear of the vessels already placed,
+    and its track stays TRAFFIC_CLEARANCE clear of every static obstacle while it is in
+    the world; each gets TRAFFIC_ATTEMPTS draws, so a crowded map gets fewer vessels."""
+    corners, dist = _route(scenario)
+    if dist[-1] - TRAFFIC_BEFORE_END <= TRAFFIC_FROM:
+        return []
+    polys = [obstacle_polygon(o) for o in scenario.obstacles]
+    statics = shapely.union_all(polys) if polys else shapely.Polygon()
+    bounds = scenario.world.bounds
+    start = shapely.Point(scenario.start.position)
+    keep_off_start = scenario.auv.safety_distance + TRAFFIC_CLEARANCE
+    placed, bodies = [], []
+    for _ in range(int(rng.integers(1, max_vessels + 1))):
+        for _ in range(TRAFFIC_ATTEMPTS):
+            d = rng.uniform(TRAFFIC_FROM, dist[-1] - TRAFFIC_BEFORE_END)
+            leg = min(int(np.searchsorted(dist, d, side="right")) - 1, len(corners) - 2)
+            a, b = corners[leg], corners[leg + 1]
+            heading = math.atan2(b[1] - a[1], b[0] - a[0])
+            vessel = _crossing(rng, a + (d - dist[leg]) / (dist[leg + 1] - dist[leg]) * (b - a), heading, d)
+            body = MovingBody.of(vessel)
+            hull = body.polygon_at(0.0)
+            x0, y0 = body.poses(np.zeros(1))[0, :2]
+            if not (bounds[0] <= x0 <= bounds[2] and bounds[1] <= y0 <= bounds[3]):
+                continue
+            if hull.distance(start) < keep_off_start or any(hull.distance(o) < TRAFFIC_CLEARANCE for o in bodies):
+                continue
+            track = _track_in_world(body, bounds, scenario.duration)
+            if not statics.is_empty and track.distance(statics) < body.radius + TRAFFIC_CLEARANCE:
+                continue
+            placed.append(vessel)
+            bodies.append(hull)
+            break
+    return placed
 
 
 HEAD_ON = {"wall": [[540.0, 700.0], [550.0, 700.0], [550.0, 1300.0], [540.0, 1300.0]],

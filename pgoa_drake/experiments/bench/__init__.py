@@ -206,18 +206,19 @@ def run_bench(kinds, planners, seeds, out, *, workers: int | None = None,
               episodes_per_worker: int = EPISODES_PER_WORKER,
               runner: Callable[[tuple], dict] = run_job, faults: dict | None = None,
               current_peak: float | None = None, vehicle: str | None = None,
-              html_failures: bool = False) -> list[dict]:
+              vessels: int | None = None, html_failures: bool = False) -> list[dict]:
     """Run the whole bench and write episodes.csv, summary.csv, summary.md under `out`.
     Returns the episode rows. `progress`: the progress line on stderr. With `resume`, an
     episode that a previous bench in `out` already ran is taken from its files, not rerun
     (run it with the same options). `faults` (:func:`parse_faults`) are set in every
     episode's scenario, and written to `out`/faults.json; with `current_peak` [m/s] every
     episode gets a random current of that peak drawn from its seed, and with `vehicle`
-    that vehicle model (both written to `out`/conditions.json). With `html_failures`, every
+    that vehicle model, and with `vessels` up to that many vessels crossing the route
+    (all three written to `out`/conditions.json). With `html_failures`, every
     episode that did not reach its target is run again and its Meshcat replay written to
     `out`/replays/KIND_PLANNER_SEED.html (:func:`write_failure_replays`)."""
-    check_conditions(current_peak, vehicle)
-    conditions = Conditions(faults or {}, current_peak, vehicle)
+    check_conditions(current_peak, vehicle, vessels)
+    conditions = Conditions(faults or {}, current_peak, vehicle, vessels)
     scenario_of = functools.partial(conditioned_job_scenario, conditions) if conditions else job_scenario
     if conditions:
         runner = functools.partial(runner, scenario_of=scenario_of)

@@ -110,6 +110,9 @@ VEHICLES = ("kinematic", "nomoto", "remus")
 config.RemusModel), each with its defaults."""
 MAX_CURRENT_PEAK = 5.0
 """The largest ``--current`` [m/s]: above the vehicle's top speed nothing is a test of avoidance."""
+MAX_VESSELS = 10
+"""The largest ``--vessels``: twice the five of issue 14's targets (each vessel is a track
+the planner predicts over its horizon)."""
 
 
 @dc.dataclass(frozen=True)
@@ -122,26 +125,35 @@ class Conditions:
     """Peak speed [m/s] of a random current drawn from each episode's seed (None: still water)."""
     vehicle: str | None = None
     """One of VEHICLES (None: the scenario's own)."""
+    vessels: int | None = None
+    """Up to this many vessels crossing the route, drawn from each episode's seed
+    (:func:`pgoa_drake.experiments.families.traffic`; None: none added)."""
 
     def __bool__(self) -> bool:
-        return bool(self.faults) or self.current_peak is not None or self.vehicle is not None
+        return bool(self.faults) or any(v is not None for v in (self.current_peak, self.vehicle, self.vessels))
 
     def summary(self) -> dict:
         """The conditions other than the faults, for conditions.json."""
-        return {k: v for k, v in (("current_peak_m_s", self.current_peak), ("vehicle", self.vehicle)) if v is not None}
+        return {k: v for k, v in (("current_peak_m_s", self.current_peak), ("vehicle", self.vehicle),
+                                  ("max_vessels", self.vessels)) if v is not None}
 
 
-def check_conditions(current_peak: float | None, vehicle: str | None) -> None:
-    """BenchError (one line) for a --current or --vehicle out of bounds."""
+def check_conditions(current_peak: float | None, vehicle: str | None, vessels: int | None = None) -> None:
+    """BenchError (one line) for a --current, --vehicle or --vessels out of bounds."""
     if current_peak is not None and not (math.isfinite(current_peak) and 0.0 < current_peak <= MAX_CURRENT_PEAK):
         raise BenchError(f"--current: must be > 0 and <= {MAX_CURRENT_PEAK:g} m/s, got {current_peak:g}")
     if vehicle is not None and vehicle not in VEHICLES:
         raise BenchError(f"--vehicle: must be one of {', '.join(VEHICLES)}, got '{vehicle}'")
+    if vessels is not None and not 1 <= vessels <= MAX_VESSELS:
+        raise BenchError(f"--vessels: must be an integer in [1, {MAX_VESSELS}], got {vessels}")
 
 
 def with_conditions(scenario, conditions: Conditions, seed: int):
-    """`scenario` under `conditions`; the current is drawn from (seed, 'curr')."""
-    from pgoa_drake.config import KinematicModel, NomotoModel, RemusModel
+    """`scenario` under `conditions`; the current is drawn from (seed, 'curr'), the vessels
+    from (seed, 'vess'), each independent of the map and of the other."""
+    from pgoa_drake.config import KinematicModel, NomotoModel, RemusModel, TrackerConfig
+    from pgoa_drake.experiments import families
+    from pgoa_drake.experiments.scenario import resolve_scenario
     from pgoa_drake.world import currents
 
     scenario = with_faults(scenario, conditions.faults)
@@ -152,6 +164,11 @@ def with_conditions(scenario, conditions: Conditions, seed: int):
     if conditions.vehicle is not None:
         model = {"kinematic": KinematicModel, "nomoto": NomotoModel, "remus": RemusModel}[conditions.vehicle]()
         scenario = dc.replace(scenario, auv=dc.replace(scenario.auv, model=model))
+    if conditions.vessels is not None:
+        scenario = resolve_scenario(scenario)   # the random obstacles the vessels keep clear of
+        rng = np.random.default_rng([int(seed), 0x76657373])  # 'vess'
+        scenario = dc.replace(scenario, moving_obstacles=list(scenario.moving_obstacles) + families.traffic(
+            scenario, conditions.vessels, rng), tracking=scenario.tracking or TrackerConfig())
     return scenario
 
 
