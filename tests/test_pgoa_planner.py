@@ -447,3 +447,32 @@ def test_the_current_model_decides_how_the_estimated_water_enters_the_program(mo
     assert seen and isinstance(seen[0], kind)
     water = seen[0].velocity if model == "course" else seen[0]
     np.testing.assert_allclose(water, [0.0, 0.3], atol=1e-12)
+
+
+@pytest.mark.parametrize("lag_s", [0.0, 2.5])
+def test_the_turn_lag_starts_from_the_rate_flown_since_the_last_replan(monkeypatch, lag_s):
+    """The second replan, 1 s and 0.04 rad later, hands the solve a lag from 0.04 rad/s
+    (none with turn_lag_s 0); a replan long after the last starts from rest, and the rate
+    is kept within the bound."""
+    from pgoa_drake.planners.pgoa import prediction, program
+
+    seen = []
+    solve = program.solve
+    monkeypatch.setattr(program, "solve", lambda p, *a, **k: seen.append(p.lag) or solve(p, *a, **k))
+    planner = make_planner(PgoaPlannerConfig(turn_lag_s=lag_s, reuse_plan_s=0.0), SCENARIO)   # solve every replan
+    ranges, p = perception_of(box(50, -25, 60, -5))
+    first = planner.plan(0.0, STATE, p, TARGET, planner.initial_memory())
+    assert first.memory.heading_at_plan == (0.0, 0.0)
+    turned = np.array([0.0, 0.0, 0.04, 2.0])
+    planner.plan(1.0, turned, p, TARGET, first.memory)
+    if lag_s == 0.0:
+        assert seen == [None, None]
+        return
+    c = planner.config
+    beta = lag_s / c.step_s * (1.0 - math.exp(-c.step_s / lag_s))
+    assert seen[0].offset == pytest.approx(np.zeros(c.horizon_steps))          # the first replan: from rest
+    assert seen[1].offset[0] == pytest.approx(beta * 0.04)
+    bound = SCENARIO.auv.max_heading_rate(2.0)
+    assert planner._turn_lag(1.0, 1.0, (0.0, 0.0), bound).offset[0] == pytest.approx(beta * bound)   # clipped
+    assert not planner._turn_lag(9.0, 1.0, (0.0, 0.0), bound).offset.any()                         # too old
+    assert isinstance(seen[1], prediction.TurnLag)

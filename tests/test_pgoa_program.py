@@ -274,3 +274,47 @@ def test_a_result_equal_to_its_start_but_a_ulp_dearer_is_kept(monkeypatch):
     result = program.solve(p, [start], max_iterations=1)
     assert not result.success and result.cost > cost
     assert result.status == 1
+
+
+def test_turn_lag_by_hand_and_against_the_ode():
+    """tau = h: a = e^-1, beta = 1 - e^-1; rbar_0 = r_0 + beta (rho_0 - r_0), and rho_1 =
+    a rho_0 + (1 - a) r_0 enters rbar_1. Both against the lag ODE integrated finely."""
+    a = math.exp(-1.0)
+    beta = 1.0 - a
+    lag = prediction.TurnLag.of(3.0, 3.0, 2, 0.05)
+    assert lag.matrix == pytest.approx(np.array([[1 - beta, 0.0], [beta * (1 - a), 1 - beta]]))
+    assert lag.offset == pytest.approx([beta * 0.05, beta * a * 0.05])
+    commands = np.array([-0.08, 0.02, 0.06, 0.0])
+    lag = prediction.TurnLag.of(2.0, 3.0, 4, 0.05)
+    rho, dt, mean = 0.05, 1e-4, []
+    for r in commands:                          # d rho / dt = (r - rho) / tau, each step's mean
+        total = 0.0
+        for _ in range(int(round(3.0 / dt))):
+            rho += dt * (r - rho) / 2.0
+            total += rho * dt
+        mean.append(total / 3.0)
+    assert lag.flown(commands) == pytest.approx(mean, abs=1e-5)
+    assert lag.flown(np.array([commands, commands])) == pytest.approx(np.array([mean, mean]), abs=1e-5)
+    assert np.array_equal(prediction.flown_rates(commands, None), commands)     # no lag: the paper's rates
+
+
+def test_the_program_through_a_turn_lag_has_the_gradients_of_its_flown_rates():
+    rng = np.random.default_rng(4)
+    r = rng.uniform(-0.08, 0.08, 10)
+    obs = rng.uniform(0, 60, (50, 2))
+    p = program.ProgramInput(position=np.zeros(2), psi=0.3, speed=2.0, step_s=3.0, goal=np.array([60.0, 20.0]),
+                             obstacles=obs, rate_bound=0.08, weights=CostWeights(), min_distance=5.0,
+                             lag=prediction.TurnLag.of(2.5, 3.0, 10, -0.06))
+    (J, g), (d, jac) = program.cost_and_constraint(r, p)
+    eps = 1e-6
+    num_g = [(program.evaluate(r + e, p)[0] - program.evaluate(r - e, p)[0]) / (2 * eps) for e in np.eye(10) * eps]
+    assert g == pytest.approx(num_g, rel=1e-5, abs=1e-5)
+    num_jac = np.array([(program.cost_and_constraint(r + e, p)[1][0] - program.cost_and_constraint(r - e, p)[1][0])
+                        / (2 * eps) for e in np.eye(10) * eps]).T
+    assert jac == pytest.approx(num_jac, abs=1e-6)
+    # The lag only delays the turn: the flown plan is the prediction's, and it turns less at first.
+    assert J == pytest.approx(prediction.cost_and_gradient(p.lag.flown(r), np.zeros(2), 0.3, 2.0, 3.0, p.goal, obs,
+                                                           p.weights)[0])
+    turn = np.full(10, 0.08)
+    flown = p.lag.flown(turn)
+    assert flown[0] < 0.0 < flown[1] < flown[2] < 0.08      # still turning the other way over step 0

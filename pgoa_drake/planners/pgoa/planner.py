@@ -244,6 +244,11 @@ class PgoaPlannerConfig(TrackOptions):
     arc_min_rate_fraction: float = 0.25
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
+    turn_lag_s: float = 0.0
+    """Time constant of a first-order lag between the commanded and the flown turn rate in
+    the prediction, from the rate flown since the last replan (beyond the paper:
+    :class:`~pgoa_drake.planners.pgoa.prediction.TurnLag`) [s]; 0: the paper's Eq 3, which
+    turns at the commanded rate at once."""
 
     BOUNDS: ClassVar[dict] = TrackOptions.BOUNDS | {
         "replan_period": lim.PERIOD, "solver": lim.OneOf(program.SOLVERS), "max_iterations": lim.count(1, 10_000),
@@ -271,7 +276,7 @@ class PgoaPlannerConfig(TrackOptions):
         "colreg_course_std": lim.positive(10.0), "colreg_in_doubt": lim.Flag(),
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
         "overtake_at_cruise": lim.Flag(),
-        "arc_min_rate_fraction": lim.FRACTION}
+        "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.at_least(0.0, 600.0, "s")}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
     def validate(self, scenario) -> None:
@@ -398,7 +403,7 @@ class PgoaPlanner:
         relevant = self._relevant_points(obstacles, pos, u)
         scene = self.scene(t, np.array([pos[0], pos[1], psi]), target, np.concatenate([relevant, now]),
                            perception, predicted, movers, n_static=len(relevant), in_doubt=self._in_doubt(tracks))
-        mem = dc.replace(mem, nearest_at_plan=scene.nearest)
+        mem = dc.replace(mem, nearest_at_plan=scene.nearest, heading_at_plan=(float(t), psi))
         mode, obs, mem = self.step_mode(scene, mem)
         decision, mem = self.guide(mode, scene, obs, mem)
         n_obs = perception.n_obstacles
@@ -411,8 +416,8 @@ class PgoaPlanner:
         if drift is not None and self.config.current_model == "course":
             drift = HeldCourse(drift)
         speed = self.auv.cruise_speed if obs.overtaking or obs.head_on_at_cruise else self.auv.avoidance_speed
-        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed),
-                          mode=int(mode))
+        return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed,
+                                      memory.heading_at_plan), mode=int(mode))
 
     def _static_clear(self, scene: Scene) -> bool:
         """No static return within D_s + safety_margin of the AUV."""
@@ -850,8 +855,19 @@ class PgoaPlanner:
         return positions[index], index
 
     # -- the predictive program and the fallbacks ---------------------------------------------
+    def _turn_lag(self, t: float, psi: float, before: tuple, bound: float) -> prediction.TurnLag | None:
+        """``turn_lag_s``'s lag from the rate flown since the replan `before` ((t, psi), or
+        () at the first), within the rate `bound`; None without a lag."""
+        c = self.config
+        if c.turn_lag_s <= 0.0:
+            return None
+        rate = 0.0
+        if before and 0.0 < t - before[0] <= 2.0 * c.replan_period:
+            rate = float(wrap_angle(psi - before[1])) / (t - before[0])
+        return prediction.TurnLag.of(c.turn_lag_s, c.step_s, c.horizon_steps, min(max(rate, -bound), bound))
+
     def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None,
-               movers=None, speed: float | None = None) -> PlanResult:
+               movers=None, speed: float | None = None, before: tuple = ()) -> PlanResult:
         """The program towards `decision`'s point, flown at `speed` [m/s] (the avoidance
         speed unless given), or the fallbacks."""
         c, a = self.config, self.auv
@@ -878,7 +894,8 @@ class PgoaPlanner:
             position=pos, psi=psi, speed=speed_plan, step_s=c.step_s, goal=np.asarray(decision.goal, float),
             obstacles=near, rate_bound=bound, weights=weights,
             min_distance=max(0.0, min(a.safety_distance, current - c.clearance_relax, decision.min_distance)),
-            first_turn=first_turn, first_turn_side=decision.side, drift=drift, movers=movers)
+            first_turn=first_turn, first_turn_side=decision.side, drift=drift, movers=movers,
+            lag=self._turn_lag(t, psi, before, a.max_heading_rate(u)))
         cache = mem.cache
         if (c.reuse_plan_s > 0 and cache.rates is not None and cache.solve_goal is not None
                 and t - cache.solve_time < c.reuse_plan_s - 1e-6
@@ -897,7 +914,7 @@ class PgoaPlanner:
             rates, fallback = result.rates, Fallback.NONE
             if c.escape_check:
                 rates, fallback = self._with_room_to_turn(rates, guesses, inputs, wide)
-            ro = rollout(rates, pos, psi, speed_plan, c.step_s, drift)
+            ro = rollout(inputs.flown(rates), pos, psi, speed_plan, c.step_s, drift)
             g = self._follow_rates(pos, psi, speed_plan, rates, ro.points, decision.goal, bound, speed)
             mem = dc.replace(mem, cache=SolveCache(rates, g, t, t, inputs.goal))
             return PlanResult(g, mem, status=result.status, fallback=fallback, env_type=decision.env,
@@ -912,13 +929,14 @@ class PgoaPlanner:
         p = inputs
         needed = p.min_distance - program.FEASIBILITY_TOLERANCE
         radius = self.auv.min_turn_radius
-        if prediction.escape_clearances(rates, p.position, p.psi, p.speed, p.step_s, radius, wide,
+        if prediction.escape_clearances(p.flown(rates), p.position, p.psi, p.speed, p.step_s, radius, wide,
                                         drift=p.drift)[0] >= needed:
             return rates, Fallback.NONE
         options = np.array(guesses)
-        costs, clear = costs_and_clearances(options, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles,
+        flown = p.flown(options)
+        costs, clear = costs_and_clearances(flown, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles,
                                             p.weights, p.drift, p.movers)
-        room = prediction.escape_clearances(options, p.position, p.psi, p.speed, p.step_s, radius, wide, drift=p.drift)
+        room = prediction.escape_clearances(flown, p.position, p.psi, p.speed, p.step_s, radius, wide, drift=p.drift)
         ok = (clear >= needed) & (room >= needed)
         if not ok.any():
             return rates, Fallback.NONE
@@ -948,11 +966,11 @@ class PgoaPlanner:
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
         candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
         candidates += program.turns_then_straight(n, bound, c.turn_steps)
-        _, distances = prediction.predicted_distances(np.array(candidates), pos, psi, speed, c.step_s,
+        _, distances = prediction.predicted_distances(inputs.flown(np.array(candidates)), pos, psi, speed, c.step_s,
                                                       inputs.obstacles, inputs.drift, inputs.movers)
         best = candidates[prediction.longest_clear(distances, needed) if c.emergency_rank == "longest_clear"
                           else int(np.argmax(distances.min(axis=1)))]
-        ro = rollout(best, pos, psi, speed, c.step_s, inputs.drift)
+        ro = rollout(inputs.flown(best), pos, psi, speed, c.step_s, inputs.drift)
         g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound,
                                speed_cmd)
         return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.EMERGENCY_TURN,

@@ -83,6 +83,43 @@ def ground_speed(course, u: float, water) -> tuple[np.ndarray, np.ndarray]:
     return root + along, cross + np.where(room > floor, cross * along / root, 0.0)
 
 
+@dc.dataclass(frozen=True)
+class TurnLag:
+    """A vehicle whose turn rate follows its command with a first-order lag (beyond the
+    paper, whose Eq 3 turns at the commanded rate at once). With time constant tau and the
+    rate rho_0 flown now, the rate at the start of step k is
+        rho_{k+1} = a rho_k + (1 - a) r_k,   a = exp(-h / tau),
+    and the rate flown over step k, on average,
+        rbar_k = r_k + beta (rho_k - r_k),   beta = (tau / h)(1 - a),
+    which is linear in the commanded rates: rbar = M r + b. The rollout and every cost term
+    then take rbar where the paper takes r, and each gradient in r is M^T times the one in
+    rbar (a Jacobian's rows times M); bounds (a) and (c) stay on the commanded rates."""
+
+    matrix: np.ndarray
+    """(N, N) M, lower triangular."""
+    offset: np.ndarray
+    """(N,) b = M's response to rho_0."""
+
+    @staticmethod
+    def of(tau: float, h: float, n: int, rate_now: float) -> "TurnLag":
+        """The lag of time constant `tau` [s] > 0 over `n` steps of `h` [s] from `rate_now` [rad/s]."""
+        a = math.exp(-h / tau)
+        beta = tau / h * (1.0 - a)
+        k, j = np.indices((n, n))
+        matrix = np.where(j < k, beta * (1.0 - a) * a ** np.maximum(k - 1 - j, 0), 0.0)
+        matrix[np.diag_indices(n)] = 1.0 - beta
+        return TurnLag(matrix, beta * a ** np.arange(n) * rate_now)
+
+    def flown(self, rates: np.ndarray) -> np.ndarray:
+        """rbar of commanded `rates` (N,) or of each row of (G, N)."""
+        return np.asarray(rates, float) @ self.matrix.T + self.offset
+
+
+def flown_rates(rates: np.ndarray, lag: TurnLag | None) -> np.ndarray:
+    """The rates a vehicle with `lag` flies for the commanded `rates` (`rates` with none)."""
+    return np.asarray(rates, float) if lag is None else lag.flown(rates)
+
+
 def drift_offsets(n: int, h: float, drift) -> np.ndarray | float:
     """(n, 2) displacement by the water after each of n steps of h seconds: h c (k + 1);
     0.0 when `drift` is None (still water) or a :class:`HeldCourse` (no displacement)."""

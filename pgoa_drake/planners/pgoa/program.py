@@ -66,10 +66,17 @@ class ProgramInput:
     movers: np.ndarray | None = None
     """(T, N, 3) each tracked moving obstacle's predicted centre and radius at each step's
     time (:mod:`prediction`; None: none)."""
+    lag: prediction.TurnLag | None = None
+    """The vehicle's turn lag the prediction flies the commanded rates through (None: the
+    paper's Eq 3, the commanded rate at once)."""
 
     @property
     def has_obstacles(self) -> bool:
         return bool(len(self.obstacles)) or (self.movers is not None and bool(len(self.movers)))
+
+    def flown(self, rates: np.ndarray) -> np.ndarray:
+        """The rates the prediction flies for the commanded `rates` ((N,) or (G, N))."""
+        return prediction.flown_rates(rates, self.lag)
 
 
 @dc.dataclass(frozen=True)
@@ -109,8 +116,17 @@ def _constraint_with_autodiff(fun):
 
 def evaluate(rates: np.ndarray, p: ProgramInput) -> tuple[float, np.ndarray]:
     """Eq 28 at `rates`: (J, dJ/dr)."""
-    return prediction.cost_and_gradient(rates, p.position, p.psi, p.speed, p.step_s, p.goal,
-                                        p.obstacles, p.weights, p.drift, p.movers)
+    return cost_and_constraint(rates, p)[0]
+
+
+def cost_and_constraint(rates: np.ndarray, p: ProgramInput):
+    """((J, dJ/dr), (d, dd/dr)) at the commanded `rates`: the prediction's, through the
+    turn lag if `p` has one (:class:`~.prediction.TurnLag`: each gradient row times M)."""
+    (cost, grad), (d, jac) = prediction.cost_constraint_and_gradients(
+        p.flown(rates), p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles, p.weights, p.drift, p.movers)
+    if p.lag is None:
+        return (cost, grad), (d, jac)
+    return (cost, grad @ p.lag.matrix), (d, jac @ p.lag.matrix)
 
 
 class _LastCall:
@@ -150,7 +166,7 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     n = len(initial_guesses[0])
     lo, hi = bounds(p, n)
     guesses = [np.clip(np.asarray(g, float), lo, hi) for g in initial_guesses]
-    costs, clear = prediction.costs_and_clearances(np.array(guesses), p.position, p.psi, p.speed, p.step_s,
+    costs, clear = prediction.costs_and_clearances(p.flown(np.array(guesses)), p.position, p.psi, p.speed, p.step_s,
                                                    p.goal, p.obstacles, p.weights, p.drift, p.movers)
     ok = clear >= p.min_distance - FEASIBILITY_TOLERANCE
     k = int(np.flatnonzero(ok)[np.argmin(costs[ok])]) if ok.any() else int(np.argmax(clear))
@@ -159,8 +175,7 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     prog = MathematicalProgram()
     r = prog.NewContinuousVariables(n, "r")
     prog.AddBoundingBoxConstraint(lo, hi, r)
-    both = _LastCall(lambda v: prediction.cost_constraint_and_gradients(
-        v, p.position, p.psi, p.speed, p.step_s, p.goal, p.obstacles, p.weights, p.drift, p.movers))
+    both = _LastCall(lambda v: cost_and_constraint(v, p))
     prog.AddCost(_with_autodiff(lambda v: both(v)[0]), r)
     if p.has_obstacles:
         prog.AddConstraint(_constraint_with_autodiff(lambda v: both(v)[1]), np.full(n, p.min_distance),
@@ -228,6 +243,6 @@ def clearance(rates: np.ndarray, p: ProgramInput) -> float:
     """Smallest distance from the predicted points at `rates` to an obstacle point."""
     if not p.has_obstacles:
         return np.inf
-    d, _ = prediction.distance_constraint(rates, p.position, p.psi, p.speed, p.step_s, p.obstacles, p.drift,
-                                          p.movers)
+    d, _ = prediction.distance_constraint(p.flown(rates), p.position, p.psi, p.speed, p.step_s, p.obstacles,
+                                          p.drift, p.movers)
     return float(d.min())
