@@ -235,3 +235,41 @@ def test_dwa_keeps_its_arcs_from_a_tracked_vessel_where_it_will_be():
     assert ahead[True] > ahead[False]
     assert ahead[True] >= DwaPlannerConfig().admissible_clearance - 1.0
     assert PlannerSystem(DwaPlanner(DwaPlannerConfig(), scenario), 0.5, tracks=True).HasInputPort("tracks")
+
+
+# -- the wake a young track leaves in the memory -------------------------------------------------
+def test_on_path_by_hand():
+    """A track now (t = 100 s) at (100, 0) moving +x at 2 m/s, extent 5 m, no uncertainty:
+    10 s ago it was at (80, 0), and 10 s from now it will be at (120, 0)."""
+    track = _track((100.0, 0.0), (2.0, 0.0), extent=5.0, std=0.0)
+    track = dc.replace(track, P=frozen(np.zeros((4, 4))))
+    pts = np.array([[80.0, 0.0], [80.0, 9.9], [80.0, 10.1], [80.0, 0.0], [120.0, 3.0]])
+    times = np.array([90.0, 90.0, 90.0, 70.0, 110.0])
+    hit = tk.on_path(pts, times, [(track, 100.0)], margin=5.0, sigmas=2.0, since=85.0)
+    assert hit.tolist() == [True, True, False, False, True]      # the 4th was seen before `since`
+    # The position's spread grows back in time: sigma 0.5 m/s of velocity over 10 s is 5 m, 2 sigma 10 m.
+    slow = dc.replace(track, P=frozen(np.diag([0.0, 0.0, 0.25, 0.25])))
+    assert tk.position_spread(slow, np.array([-10.0, 0.0])) == pytest.approx([5.0, 0.0])
+    assert tk.on_path(pts[2:3], times[2:3], [(slow, 100.0)], 5.0, 2.0, 85.0).tolist() == [True]
+    assert not tk.on_path(pts, times, [], 5.0, 2.0, 0.0).any()
+
+
+def test_a_vessels_wake_leaves_the_memory_and_a_lost_vessel_is_cleared_for_a_while():
+    from pgoa_drake.planners.common import TrackOptions, wake_movers, without_wakes
+    from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
+
+    options = TrackOptions(wake_s=15.0)
+    track = dc.replace(_track((100.0, 0.0), (2.0, 0.0), extent=5.0, std=0.0), t_seen=100.0)
+    # The vessel's returns of 2-8 s ago, while its track was young, and a rock 30 m off its path.
+    memory = ObstacleMemory().updated(np.array([[96.0, 1.0], [90.0, -1.0]]), 94.0).updated(
+        np.array([[86.0, 0.0], [85.0, 30.0]]), 92.0)
+    movers = wake_movers((), [track], 100.0, 100.0, options.wake_s)
+    kept, dropped = without_wakes(memory, movers, 100.0, options)
+    assert kept.points.tolist() == [[85.0, 30.0]] and len(dropped) == 3
+    assert without_wakes(memory, movers, 100.0, TrackOptions(wake_s=0.0))[0] is memory   # 0: kept
+    # Lost from the tracks 5 s later, it is still cleared 10 s after it was last seen, not 20 s.
+    assert wake_movers(movers, [], 105.0, 110.0, options.wake_s) == movers
+    assert wake_movers(movers, [], 105.0, 120.0, options.wake_s) == ()
+    # Met again at the fan's edge: its new STATIC returns on its old track's path go too.
+    again = ObstacleMemory().updated(np.array([[120.0, 2.0]]), 110.0)
+    assert not len(without_wakes(again, wake_movers(movers, [], 105.0, 110.0, 15.0), 110.0, options)[0])
