@@ -23,7 +23,11 @@ class KinematicModel:
     heading loop is first order and stable at any gain: 1.0 turns a 10 deg error into a
     10 deg/s command (the code's gain since its start, which every kinematic result uses)."""
 
-    BOUNDS: ClassVar[dict] = {"heading_gain": lim.positive(100.0, "1/s")}
+    turn_lag_s: float = 0.0
+    """The turn lag a planner's prediction assumes on this vehicle, unless the planner sets
+    one (``PgoaPlannerConfig.turn_lag_s``) [s]: none, the rate follows its command."""
+
+    BOUNDS: ClassVar[dict] = {"heading_gain": lim.positive(100.0, "1/s"), "turn_lag_s": lim.at_least(0.0, 600.0, "s")}
 
 
 @dc.dataclass
@@ -58,10 +62,16 @@ class NomotoModel:
     largest of 1.0, 0.7, 0.5, 0.4 and 0.3 with which heading steps of 10, 30 and 90 deg, at
     the cruise and at the avoidance speed, settle without overshoot (0.4 overshoots by up to
     2.9 deg; ``tests/test_nomoto.py``)."""
+    turn_lag_s: float = 3.0
+    """The turn lag a planner's prediction assumes on this vehicle, unless the planner sets
+    one (``PgoaPlannerConfig.turn_lag_s``) [s]. The rudder takes 7 s from one stop to the
+    other, so a reversed turn is flown seconds late. Of 1.5 and 3 s, tried on Nomoto tuning
+    seeds 1-20 of simple, dense and vortex in still water, 3 s kept D_s on all 60 (worst
+    25.4 m, against 19.0 m with none and 23.6 m with 1.5 s; docs/results.md)."""
 
     BOUNDS: ClassVar[dict] = {"time_constant_prime": lim.positive(100.0), "max_rudder_deg": lim.positive(90.0, "deg"),
                               "rudder_rate_deg_s": lim.positive(1000.0, "deg/s"), "rate_gain": lim.at_least(0.0, 100.0),
-                              "heading_gain": lim.positive(100.0, "1/s")}
+                              "heading_gain": lim.positive(100.0, "1/s"), "turn_lag_s": lim.at_least(0.0, 600.0, "s")}
 
 
 @dc.dataclass
@@ -140,6 +150,10 @@ class RemusModel:
     ``LosConfig.heading_gain`` is set [1/s]. The fin's lag is short (0.5 s for the 10 deg of a
     full-rate turn), and at 1.0 heading steps of 10-90 deg settle with at most 2.2 deg of
     overshoot and no sustained swing (``tests/test_remus.py``)."""
+    turn_lag_s: float = 0.0
+    """The turn lag a planner's prediction assumes on this vehicle, unless the planner sets
+    one (``PgoaPlannerConfig.turn_lag_s``) [s]: none (not tuned; the fin's lag is a sixth of
+    the program's step)."""
 
     BOUNDS: ClassVar[dict] = {
         "reference_length": lim.positive(1000.0, "m"), "mass": lim.positive(1e9, "kg"),
@@ -151,7 +165,8 @@ class RemusModel:
         **{name: lim.at_least(-1e9, 0.0) for name in ("x_uu", "y_vv", "n_rr")},
         "max_fin_deg": lim.positive(90.0, "deg"), "fin_rate_deg_s": lim.positive(1000.0, "deg/s"),
         "rate_gain": lim.at_least(0.0, 1000.0), "rate_integral_gain": lim.at_least(0.0, 1000.0),
-        "speed_time_constant_s": lim.positive(1000.0, "s"), "heading_gain": lim.positive(100.0, "1/s")}
+        "speed_time_constant_s": lim.positive(1000.0, "s"), "heading_gain": lim.positive(100.0, "1/s"),
+        "turn_lag_s": lim.at_least(0.0, 600.0, "s")}
 
 
 VehicleModel = Union[KinematicModel, NomotoModel, RemusModel]

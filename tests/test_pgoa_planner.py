@@ -467,6 +467,13 @@ def test_the_turn_lag_starts_from_the_rate_flown_since_the_last_replan(monkeypat
     planner.plan(1.0, turned, p, TARGET, first.memory)
     if lag_s == 0.0:
         assert seen == [None, None]
+        # Unset, the vehicle model's: none on the paper's kinematic vehicle, 3 s on Nomoto's.
+        from pgoa_drake.config import NomotoModel
+        kinematic = make_planner(PgoaPlannerConfig(), SCENARIO)
+        assert kinematic._turn_lag(1.0, 0.04, (0.0, 0.0), 0.08) is None
+        nomoto = make_planner(PgoaPlannerConfig(), dc.replace(SCENARIO, auv=dc.replace(SCENARIO.auv, model=NomotoModel())))
+        lag = nomoto._turn_lag(1.0, 0.04, (0.0, 0.0), 0.08)
+        assert lag.offset[0] == pytest.approx(3.0 / 3.0 * (1.0 - math.exp(-1.0)) * 0.04)
         return
     c = planner.config
     beta = lag_s / c.step_s * (1.0 - math.exp(-c.step_s / lag_s))

@@ -245,11 +245,12 @@ class PgoaPlannerConfig(TrackOptions):
     arc_min_rate_fraction: float = 0.25
     """A first heading rate of at least this share of the bound is flown as an arc (Eq 45-46),
     a smaller one as LOS to the next predicted point (Eq 43-44)."""
-    turn_lag_s: float = 0.0
+    turn_lag_s: float | None = None
     """Time constant of a first-order lag between the commanded and the flown turn rate in
     the prediction, from the rate flown since the last replan (beyond the paper:
     :class:`~pgoa_drake.planners.pgoa.prediction.TurnLag`) [s]; 0: the paper's Eq 3, which
-    turns at the commanded rate at once."""
+    turns at the commanded rate at once. None (the default): the vehicle model's own
+    ``turn_lag_s`` (0 for the paper's kinematics, 3 s for the Nomoto model)."""
 
     BOUNDS: ClassVar[dict] = TrackOptions.BOUNDS | {
         "replan_period": lim.PERIOD, "solver": lim.OneOf(program.SOLVERS), "max_iterations": lim.count(1, 10_000),
@@ -277,7 +278,7 @@ class PgoaPlannerConfig(TrackOptions):
         "colreg_course_std": lim.positive(10.0), "colreg_in_doubt": lim.Flag(),
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
         "overtake_at_cruise": lim.Flag(),
-        "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.at_least(0.0, 600.0, "s")}
+        "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.Maybe(lim.at_least(0.0, 600.0, "s"))}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
     def validate(self, scenario) -> None:
@@ -865,12 +866,13 @@ class PgoaPlanner:
         """``turn_lag_s``'s lag from the rate flown since the replan `before` ((t, psi), or
         () at the first), within the rate `bound`; None without a lag."""
         c = self.config
-        if c.turn_lag_s <= 0.0:
+        tau = self.auv.model.turn_lag_s if c.turn_lag_s is None else c.turn_lag_s
+        if tau <= 0.0:
             return None
         rate = 0.0
         if before and 0.0 < t - before[0] <= 2.0 * c.replan_period:
             rate = float(wrap_angle(psi - before[1])) / (t - before[0])
-        return prediction.TurnLag.of(c.turn_lag_s, c.step_s, c.horizon_steps, min(max(rate, -bound), bound))
+        return prediction.TurnLag.of(tau, c.step_s, c.horizon_steps, min(max(rate, -bound), bound))
 
     def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None,
                movers=None, speed: float | None = None, before: tuple = ()) -> PlanResult:
