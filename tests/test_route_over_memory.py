@@ -91,13 +91,3 @@ def test_updating_blocks_exactly_the_cells_within_the_inflation():
     assert not m.blocked.any()                             # the old map is unchanged
     assert new.updated(p) is new                           # nothing new: no copy
     assert m.updated(np.array([[np.nan, np.nan]])) is m
-
-
-def test_clearing_a_wake_frees_its_cells_and_keeps_every_other_return_s():
-    empty = RouteMap.empty((0.0, 0.0, 400.0, 400.0), 10.0, 25.0, 10.0, 3)
-    rock, wake = np.array([[100.0, 100.0]]), np.array([[150.0, 100.0], [300.0, 300.0]])
-    both = empty.updated(np.concatenate([rock, wake]))
-    cleared = both.cleared(wake, rock)
-    assert np.array_equal(cleared.level, empty.updated(rock).level)       # as if never seen
-    assert cleared.blocked.sum() < both.blocked.sum()
-    assert both.cleared(np.zeros((0, 2)), rock) is both

@@ -17,7 +17,6 @@ import numpy as np
 from pgoa_drake import limits as lim
 from pgoa_drake.config import AuvConfig, PerceptionConfig, SonarConfig
 from pgoa_drake.planners.geometry import point_clearance, segment_clearance  # noqa: F401 (re-exported)
-from pgoa_drake.tracking import tracker
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 
 
@@ -53,15 +52,9 @@ class TrackOptions:
     predicted position."""
     track_margin: float = 5.0
     """A return within a moving track's extent plus this of its centre is the track's [m]."""
-    wake_s: float = 15.0
-    """Remembered returns seen in the last this many seconds where a moving track was when
-    they were seen (within its extent, track_margin and track_sigma deviations) are dropped
-    from the memory, and so are those of a moving track lost this recently that is met
-    again: the wake a vessel leaves there before its track is known to move (beyond the
-    paper; :func:`~pgoa_drake.tracking.tracker.on_path`, :func:`wake_movers`) [s]. 0: kept."""
 
     BOUNDS: ClassVar[dict] = {"use_tracks": lim.Flag(), "track_sigma": lim.at_least(0.0, 10.0),
-                              "track_margin": lim.MARGIN, "wake_s": lim.HOLD}
+                              "track_margin": lim.MARGIN}
 
 
 GEOFENCE_SPACING = 4.0
@@ -145,30 +138,6 @@ def scan_points(perception) -> np.ndarray:
         return np.zeros((0, 2))
     pts = [ob.points for ob in perception.obstacles]
     return np.concatenate(pts) if pts else np.zeros((0, 2))
-
-
-def wake_movers(recent: tuple, moving: list, t_tracks: float, t: float, window: float) -> tuple:
-    """The (track, t_estimate) pairs whose wakes :func:`without_wakes` clears: this scan's
-    `moving` tracks (estimated at `t_tracks`), and those of `recent` (the last call's pairs)
-    not among them that were seen in the last `window` s. A vessel that leaves the fan is
-    often met again at its edge as a young STATIC track, whose returns enter the memory
-    until it is known to move, if ever."""
-    ids = {tr.id for tr in moving}
-    return tuple((tr, t_tracks) for tr in moving) + tuple(
-        (tr, te) for tr, te in recent if tr.id not in ids and t - tr.t_seen <= window)
-
-
-def without_wakes(memory: ObstacleMemory, movers: tuple, t: float,
-                  options: TrackOptions) -> tuple[ObstacleMemory, np.ndarray]:
-    """(`memory` less the returns of the last ``options.wake_s`` seconds on the path of one
-    of `movers` (:func:`wake_movers`), the returns dropped (K, 2))."""
-    if not movers or options.wake_s <= 0.0 or not len(memory):
-        return memory, np.zeros((0, 2))
-    wake = tracker.on_path(memory.points, memory.times, movers, options.track_margin, options.track_sigma,
-                           t - options.wake_s)
-    if not wake.any():
-        return memory, np.zeros((0, 2))
-    return memory.without(wake), memory.points[wake]
 
 
 def remember(memory: ObstacleMemory, perception, t: float, fence=None) -> ObstacleMemory:

@@ -60,8 +60,7 @@ from pgoa_drake.immutable import Immutable
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory
 from pgoa_drake.planners.base import PlanResult
 from pgoa_drake.planners.common import (BaselinePlannerConfig, PlannerContext, ProgressMonitor, TrackOptions,
-                                        point_clearance, predicted_drift, scan_points, wake_movers,
-                                        without_wakes)
+                                        point_clearance, predicted_drift, scan_points)
 from pgoa_drake.tracking import tracker
 from pgoa_drake.vehicle.kinematics import wrap_angle
 
@@ -107,9 +106,6 @@ class DwaPlannerConfig(BaselinePlannerConfig, TrackOptions):
 class DwaMemory(Immutable):
     obstacles: ObstacleMemory
     progress: ProgressMonitor
-    recent_movers: tuple = ()
-    """(track, t_estimate) of the moving tracks whose wakes the memory is cleared of
-    (:func:`~pgoa_drake.planners.common.wake_movers`)."""
 
 
 def arc_fractions(n_points: int) -> np.ndarray:
@@ -209,9 +205,7 @@ class DwaPlanner:
         moving = tracker.moving(tracks) if cfg.use_tracks else []
         # A MOVING track's returns are where it is now: this scan's points, not the memory's.
         static, now = tracker.split_returns(scan_points(perception), moving, cfg.track_margin)
-        wakes = wake_movers(memory.recent_movers, moving, tracks.t if moving else t, t, cfg.wake_s)
-        kept, _ = without_wakes(memory.obstacles, wakes, t, cfg)
-        obstacles = kept.updated(np.concatenate([static, self.ctx.fence(state)]), t)
+        obstacles = memory.obstacles.updated(np.concatenate([static, self.ctx.fence(state)]), t)
         near = np.concatenate([obstacles.near(p, cfg.horizon_m + cfg.clearance_cap), now])
         movers = (moving, tracks.t, t) if moving else None
         nearest = float(np.hypot(*(near - p).T).min()) if len(near) else math.inf
@@ -236,6 +230,6 @@ class DwaPlanner:
             guidance = guidance_vector.arc(centre, radius, direction, end, speed)
         progress = memory.progress.updated(t, p, target, cfg.stuck_progress_m)
         idx = np.linspace(0, cfg.n_points - 1, min(cfg.n_points, 20)).astype(int)
-        return PlanResult(guidance, memory=DwaMemory(obstacles, progress, wakes), fallback=fallback,
+        return PlanResult(guidance, memory=DwaMemory(obstacles, progress), fallback=fallback,
                           n_obstacles=len(near), stuck=progress.stuck(t, cfg.stuck_window_s),
                           predicted=pts[k, idx])

@@ -125,28 +125,6 @@ class RouteMap(Immutable):
         np.maximum.at(level, (hit[:, 0], hit[:, 1]), new)
         return dc.replace(self, level=frozen(level), _astar=None)
 
-    def cleared(self, removed, kept) -> "RouteMap":
-        """This map with every cell within `inflation` + `margin` of the `removed` returns
-        (K, 2) set again from the `kept` ones (the map's other remembered returns) alone. A
-        cell there that only a return older than the obstacle memory blocked is freed too."""
-        gone = np.asarray(removed, float).reshape(-1, 2)
-        if not len(gone):
-            return self
-        reach = self.inflation + self.margin
-        stencil = _stencil(self.cell, reach)
-        cells = (np.floor((gone - np.asarray(self.bounds[:2])) / self.cell).astype(int)[:, None, :]
-                 + stencil[None, :, :]).reshape(-1, 2)
-        nx, ny = self.shape
-        cells = cells[(cells[:, 0] >= 0) & (cells[:, 0] < nx) & (cells[:, 1] >= 0) & (cells[:, 1] < ny)]
-        level = self.level.copy()
-        level[cells[:, 0], cells[:, 1]] = self.FREE
-        kept = np.asarray(kept, float).reshape(-1, 2)
-        near = np.zeros(len(kept), bool)
-        for p in gone:   # the kept returns that can reach a cleared cell (few: a vessel's wake)
-            near |= np.hypot(*(kept - p).T) <= 2.0 * reach + self.cell
-        cleared = dc.replace(self, level=frozen(level), _astar=None)
-        return cleared.updated(kept[near]) if near.any() else cleared
-
     def segment_blocked(self, start, end) -> bool:
         """Whether the straight segment start-end passes through a blocked cell (sampled
         every half cell; the cells of its two ends do not count, so that a start within the

@@ -51,11 +51,6 @@ class ObstacleMemory(Immutable):
             pts, times = pts[idx], times[idx]
         return dc.replace(self, points=_frozen(pts.copy()), times=_frozen(times.copy()))
 
-    def without(self, drop: np.ndarray) -> "ObstacleMemory":
-        """This memory less the points where `drop` (M,) bool is set."""
-        keep = ~np.asarray(drop, bool)
-        return dc.replace(self, points=_frozen(self.points[keep].copy()), times=_frozen(self.times[keep].copy()))
-
     def near(self, position, radius: float) -> np.ndarray:
         """The remembered points within `radius` of `position`, (K, 2)."""
         if not len(self.points):

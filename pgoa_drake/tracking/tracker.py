@@ -507,40 +507,6 @@ def split_returns(points: np.ndarray, tracks: list[Track], margin: float) -> tup
     return pts[~mine], pts[mine]
 
 
-def position_spread(track: Track, tau: np.ndarray) -> np.ndarray:
-    """The standard deviation [m] of `track`'s position predicted `tau` (K,) seconds from its
-    estimate (negative: back in time), the larger axis's, grown by its velocity's covariance."""
-    P = track.P
-    var_x = P[0, 0] + 2.0 * tau * P[0, 2] + tau * tau * P[2, 2]
-    var_y = P[1, 1] + 2.0 * tau * P[1, 3] + tau * tau * P[3, 3]
-    return np.sqrt(np.maximum(np.maximum(var_x, var_y), 0.0))
-
-
-def on_path(points: np.ndarray, times: np.ndarray, tracks, margin: float, sigmas: float,
-            since: float) -> np.ndarray:
-    """(M,) bool: which remembered `points` (M, 2), seen at `times` (M,) [s] no earlier than
-    `since`, lie where a moving track was when they were seen: within its extent, plus
-    `margin` [m], plus `sigmas` standard deviations of its position then, of its estimate
-    taken along its velocity to that time. `tracks` are (track, t_estimate) pairs. Those
-    returns are the wake a vessel leaves in the memory before its track is known to move
-    (while young and STATIC, or re-acquired clipped at the fan's edge): phantom walls that
-    move on with it."""
-    pts = np.asarray(points, float).reshape(-1, 2)
-    times = np.asarray(times, float)
-    out = np.zeros(len(pts), bool)
-    recent = times >= since
-    if not tracks or not recent.any():
-        return out
-    p, seen = pts[recent], times[recent]
-    hit = np.zeros(len(p), bool)
-    for tr, t_estimate in tracks:
-        tau = seen - t_estimate
-        centres = tr.position[None, :] + tau[:, None] * tr.velocity[None, :]
-        hit |= np.hypot(*(p - centres).T) <= tr.extent + margin + sigmas * position_spread(tr, tau)
-    out[recent] = hit
-    return out
-
-
 def predicted_movers(tracks: list[Track], t_tracks: float, times: np.ndarray, sigmas: float) -> np.ndarray:
     """(T, N, 3): each moving track's predicted centre at `times` (N,) [s] and its radius there,
     its extent plus `sigmas` standard deviations of its predicted position (the larger axis's,
@@ -548,9 +514,12 @@ def predicted_movers(tracks: list[Track], t_tracks: float, times: np.ndarray, si
     tau = np.asarray(times, float) - t_tracks
     out = np.empty((len(tracks), len(tau), 3))
     for i, tr in enumerate(tracks):
+        P = tr.P
+        var_x = P[0, 0] + 2.0 * tau * P[0, 2] + tau * tau * P[2, 2]
+        var_y = P[1, 1] + 2.0 * tau * P[1, 3] + tau * tau * P[3, 3]
         out[i, :, 0] = tr.x[0] + tau * tr.x[2]
         out[i, :, 1] = tr.x[1] + tau * tr.x[3]
-        out[i, :, 2] = tr.extent + sigmas * position_spread(tr, tau)
+        out[i, :, 2] = tr.extent + sigmas * np.sqrt(np.maximum(var_x, var_y))
     return out
 
 

@@ -115,9 +115,6 @@ class PgoaMemory(Immutable):
     nearest_at_plan: float = math.inf
     """The nearest remembered return at the last replan [m]: a scan whose nearest return is
     inside l_d when this was not is urgent (the emergency reaction)."""
-    recent_movers: tuple = ()
-    """(track, t_estimate) of the moving tracks whose wakes the memory is cleared of
-    (:func:`~pgoa_drake.planners.common.wake_movers`)."""
     heading_at_plan: tuple = ()
     """(t [s], psi [rad]) at the last replan (empty before the first): the turn rate flown
     since, which ``turn_lag_s``'s prediction starts from."""

@@ -30,8 +30,7 @@ from pgoa_drake.guidance import vector as guidance_vector
 from pgoa_drake import limits as lim
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory, cell_keys
 from pgoa_drake.planners.base import EnvironmentType, PlanResult
-from pgoa_drake.planners.common import (PlannerContext, TrackOptions, predicted_drift, scan_points, wake_movers,
-                                        without_wakes)
+from pgoa_drake.planners.common import PlannerContext, TrackOptions, predicted_drift, scan_points
 from pgoa_drake.tracking import tracker
 from pgoa_drake.planners.pgoa import colreg, modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.colreg import HEAD_ON_DEG as COLREG_HEAD_ON_DEG
@@ -394,14 +393,9 @@ class PgoaPlanner:
         # points, not the memory.
         static, now = tracker.split_returns(scan_points(perception), movers, self.config.track_margin)
         returns = np.concatenate([static, self.ctx.fence(pos)])
-        wakes = wake_movers(memory.recent_movers, movers, tracks.t if movers else t, t, self.config.wake_s)
-        kept, wake = without_wakes(memory.obstacles, wakes, t, self.config)
-        obstacles = kept.updated(returns, t)
-        route_map = memory.route_map
-        if route_map is not None:
-            route_map = (route_map.cleared(wake, kept.points) if len(wake) else route_map).updated(returns)
-        mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi), route_map=route_map,
-                         recent_movers=wakes)
+        obstacles = memory.obstacles.updated(returns, t)
+        mem = dc.replace(memory, obstacles=obstacles, track=memory.track.updated(pos, psi),
+                         route_map=None if memory.route_map is None else memory.route_map.updated(returns))
         predicted = None
         if movers:
             c = self.config
