@@ -337,12 +337,13 @@ class TrackerConfig:
     tentative_coast_s: float = 0.5
     """A tentative track not updated for this long is dropped [s]."""
     moving_coast_s: float = 20.0
-    """A MOVING track not updated for this long while predicted inside the sonar's view is
-    dropped [s] (it survives occlusions; longer, the vessel is not where it is predicted)."""
+    """A MOVING track predicted inside the sonar's view for this long in all since it was
+    last seen, and not seen, is dropped [s] (it survives occlusions; longer, the vessel is
+    not where it is predicted). Time predicted outside the view does not count."""
     unseen_coast_s: float = 60.0
-    """A MOVING track predicted outside the sonar's view (outside the fan, or its near side
-    beyond the range) is dropped only this long after it was last seen [s]: a vessel beside
-    or behind the AUV cannot be seen, and is still predicted, at its growing uncertainty."""
+    """A MOVING track is dropped this long after it was last seen, wherever it is predicted
+    [s]: a vessel beside or behind the AUV (outside the fan, or its near side beyond the
+    range) cannot be seen, and is still predicted, at its growing uncertainty."""
     min_speed: float = 0.3
     """Speeds below this never count as moving [m/s]."""
     moving_test: float = CHI2_2DOF_99

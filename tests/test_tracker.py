@@ -126,6 +126,28 @@ def test_a_moving_track_out_of_the_fan_outlives_one_that_vanishes_in_view():
     assert coast(math.pi, CFG.unseen_coast_s + 1.0).tracks == ()
 
 
+def test_only_the_time_predicted_in_view_counts_as_a_miss():
+    # A MOVING track out of the fan for 30 s is not dropped the moment the AUV turns to face
+    # where it is predicted: it gets moving_coast_s in view from then (a vessel abeam that the
+    # AUV turns back towards is met again by its track, not as a new, static one).
+    v = np.array([0.0, 0.5])
+    state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
+    offsets, reach = sonar.beam_offsets(SONAR), frozen(np.full(SONAR.n_beams, SONAR.range))
+
+    def coast(s, t0, psi, seconds):
+        for n in range(1, int(round(seconds / PING)) + 1):
+            t = t0 + n * PING
+            s = tk.step(s, [], t, CFG, tk.Ping(t, frozen(np.array([0.0, 0.0, psi])), reach), offsets, SONAR.range)
+        return s
+
+    away = coast(state, 10.0, math.pi, 30.0)
+    assert [tr.missed_in_view_s for tr in away.tracks] == [0.0]
+    facing = coast(away, 40.0, 0.0, CFG.moving_coast_s - 1.0)
+    assert [tr.id for tr in facing.tracks] == [0]                   # 49 s unseen, 19 s of it in view
+    assert facing.tracks[0].missed_in_view_s == pytest.approx(CFG.moving_coast_s - 1.0)
+    assert coast(facing, 40.0 + CFG.moving_coast_s - 1.0, 0.0, 2.0).tracks == ()
+
+
 def test_clipped_detections_cast_no_velocity_vote():
     state = TrackerState()
     for n in range(50):   # a clipped view whose centre slides at 10 m/s

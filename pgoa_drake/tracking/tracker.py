@@ -7,8 +7,9 @@ track to the ping time, associates detections with tracks by global-nearest-neig
 Mahalanobis distance inside a chi-square gate, updates the matched tracks, starts tentative
 tracks from the detections left over, and drops tracks not seen for long enough: a
 tentative one after ``tentative_coast_s``, a static one after ``max_coast_s``, a MOVING one
-after ``moving_coast_s`` if it is predicted where the sonar could see it, else only after
-``unseen_coast_s`` (a vessel beside or behind the AUV cannot be seen; :func:`in_view`).
+once it has been predicted where the sonar could see it for ``moving_coast_s`` in all
+without being seen, or after ``unseen_coast_s`` (a vessel beside or behind the AUV cannot
+be seen, so only the time it was in view counts as a miss; :func:`in_view`).
 
 Moving or static is decided by free space, not by the filter's velocity: the middle of the
 face the sonar sees of a large static obstacle slides along it as the AUV goes by, at
@@ -92,6 +93,9 @@ class Track(Immutable):
     cls: TrackClass
     seen: tuple = ()
     """(t, points) of its recent unclipped detections, oldest first, for the free-space test."""
+    missed_in_view_s: float = 0.0
+    """How long since its last update it has been predicted where the sonar could see it
+    and was not seen [s] (MOVING tracks; :func:`in_view`)."""
 
     @property
     def position(self) -> np.ndarray:
@@ -337,15 +341,23 @@ def in_view(position: np.ndarray, extent: float, ping: Ping, offsets: np.ndarray
     return float(offsets.min()) <= bearing <= float(offsets.max()) and near <= max_range
 
 
-def _coast(tr: Track, x: np.ndarray, ping: Ping | None, offsets, max_range: float, config: TrackerConfig) -> float:
-    """How long after its last sighting the unmatched track `tr` (predicted at `x`) is kept [s]."""
+def _coasted(tr: Track, x: np.ndarray, t: float, dt: float, ping: Ping | None, offsets, max_range: float,
+             config: TrackerConfig) -> float | None:
+    """The unmatched track `tr` (predicted at `x`) at time `t`, `dt` [s] after the last ping:
+    its time missed in view if it is kept, None if it is dropped. A tentative track is kept
+    tentative_coast_s after its last sighting, a static one max_coast_s. A MOVING one is
+    dropped once it has been predicted in view, and not seen, for moving_coast_s in all
+    since its last sighting (then it is not where it is predicted), or unseen_coast_s after
+    that sighting whatever the view; without the ping, moving_coast_s after it."""
+    since = t - tr.t_seen
     if tr.cls == TrackClass.TENTATIVE:
-        return config.tentative_coast_s
+        return 0.0 if since <= config.tentative_coast_s else None
     if tr.cls != TrackClass.MOVING:
-        return config.max_coast_s
-    if ping is not None and offsets is not None and not in_view(x, tr.extent, ping, offsets, max_range):
-        return config.unseen_coast_s
-    return config.moving_coast_s
+        return 0.0 if since <= config.max_coast_s else None
+    if ping is None or offsets is None:
+        return 0.0 if since <= config.moving_coast_s else None
+    missed = tr.missed_in_view_s + (dt if in_view(x, tr.extent, ping, offsets, max_range) else 0.0)
+    return missed if missed <= config.moving_coast_s and since <= config.unseen_coast_s else None
 
 
 def _kept(seen: tuple, t: float, config: TrackerConfig) -> tuple:
@@ -409,9 +421,9 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
         if j is None:
-            coast = _coast(tr, x, ping, offsets, max_range, config)
-            if t - tr.t_seen <= coast:
-                tracks.append(dc.replace(tr, x=frozen(x), P=frozen(P)))
+            missed = _coasted(tr, x, t, dt, ping, offsets, max_range, config)
+            if missed is not None:
+                tracks.append(dc.replace(tr, x=frozen(x), P=frozen(P), missed_in_view_s=missed))
             continue
         d = found[j]
         x, P = updated[i]
