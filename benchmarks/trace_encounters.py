@@ -8,8 +8,8 @@ For each episode and each moving obstacle, prints its closest point of approach 
 COLREG situation and side (metrics.Encounter), and at 20, 10 and 5 s before the CPA and at
 it: the mode (PGOA's, -1 for other planners), the plan's status and fallback, and how many
 tracks were MOVING. With --timeline S, also every second of the last S seconds before the
-CPA: the vessel's range and bearing, the AUV's heading and speed, and each confirmed
-track (id, class, range, bearing, velocity).
+CPA (and, with --after S, the S seconds after it): the vessel's range and bearing, the
+AUV's heading and speed, and each confirmed track (id, class, range, bearing, velocity).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def _range_bearing(xy, pose) -> str:
     return f"({math.hypot(dx, dy):.0f} m, {bearing:+.0f} deg)"
 
 
-def trace(scenario, label: str, timeline: float) -> None:
+def trace(scenario, label: str, timeline: float, after: float = 0.0) -> None:
     ep = run_episode(scenario)
     log, t, state = ep.log, ep.log["t"], ep.log["state"]
     diag = log_view(PlannerDiagnostics, log, "planner_diagnostics")
@@ -58,10 +58,10 @@ def trace(scenario, label: str, timeline: float) -> None:
         print(f"  obstacle {e.obstacle}: CPA {e.cpa_m:.1f} m at {e.t_cpa_s:.1f} s, {e.situation}, "
               f"rule side {e.rule_side}")
         print("    " + "; ".join(row))
-        if timeline <= 0:
+        if timeline <= 0 and after <= 0:
             continue
         poses = log["moving_obstacles"][:, 3 * e.obstacle:3 * e.obstacle + 3]
-        for time in np.arange(max(t[0], e.t_cpa_s - timeline), e.t_cpa_s + 1e-9, 1.0):
+        for time in np.arange(max(t[0], e.t_cpa_s - timeline), min(t[-1], e.t_cpa_s + after) + 1e-9, 1.0):
             k, rows = at(time)
             seen = " ".join(f"[{int(r[0])} {TrackClass(int(r[1])).name} {_range_bearing(r[2:4], state[k])} "
                             f"v ({r[4]:.1f}, {r[5]:.1f})]" for r in rows)
@@ -76,13 +76,14 @@ def main() -> None:
     ap.add_argument("seeds", nargs="*", type=int, help="seeds of the kind (none for a file)")
     ap.add_argument("--planner", default="pgoa")
     ap.add_argument("--timeline", type=float, default=0.0, metavar="S")
+    ap.add_argument("--after", type=float, default=0.0, metavar="S", help="the timeline also S s past the CPA")
     args = ap.parse_args()
     if args.kind.endswith((".yaml", ".yml")):
-        trace(load_scenario(args.kind), args.kind, args.timeline)
+        trace(load_scenario(args.kind), args.kind, args.timeline, args.after)
         return
     for seed in args.seeds:
         trace(bench.episode_scenario(args.kind, seed, args.planner), f"{args.kind} {seed} {args.planner}",
-              args.timeline)
+              args.timeline, args.after)
 
 
 if __name__ == "__main__":

@@ -71,3 +71,15 @@ def test_same_way_by_hand(position, velocity, expected):
     from pgoa_drake.planners.pgoa.colreg import same_way
 
     assert same_way(POSE, np.array(position), np.array(velocity)) is expected
+
+
+def test_same_way_anywhere_takes_in_a_vessel_on_the_quarter():
+    # On the starboard quarter (135 deg off the bow, 40 m) on the AUV's course: ahead of
+    # 22.5 deg abaft the beam it is not; with 180 deg it goes the AUV's way. A vessel on the
+    # quarter on the reciprocal course does not, either way.
+    from pgoa_drake.planners.pgoa.colreg import same_way
+
+    quarter = np.array([40.0 * math.cos(math.radians(-45.0)), -40.0 * math.sin(math.radians(45.0))])
+    assert not same_way(POSE, quarter, np.array([0.0, 2.0]))
+    assert same_way(POSE, quarter, np.array([0.0, 2.0]), 180.0)
+    assert not same_way(POSE, quarter, np.array([0.0, -2.0]), 180.0)

@@ -73,16 +73,16 @@ SAME_WAY_DEG = 180.0 - ABAFT_BEAM_DEG
 [deg] (:func:`same_way`)."""
 
 
-def same_way(pose, position, velocity) -> bool:
-    """Whether a vessel at `position` moving at `velocity` is ahead of the AUV's beam (within
-    SAME_WAY_DEG of dead ahead) and going the AUV's way (its course within SAME_WAY_DEG of the
-    AUV's heading). Wider than Rule 13's overtaking: it takes in a vessel the AUV has come to
-    run beside, which it should leave at speed, not follow (``overtake_at_cruise``)."""
+def same_way(pose, position, velocity, max_bearing_deg: float = SAME_WAY_DEG) -> bool:
+    """Whether a vessel at `position` moving at `velocity` is within `max_bearing_deg` of dead
+    ahead (by default SAME_WAY_DEG: ahead of 22.5 deg abaft the AUV's beam; 180: anywhere)
+    and going the AUV's way (its course within SAME_WAY_DEG of the AUV's heading). Wider
+    than Rule 13's overtaking: it takes in a vessel the AUV has come to run beside, which it
+    should leave at speed, not follow (``overtake_at_cruise``)."""
     if float(np.hypot(*velocity)) <= 0.0:
         return False
     bearing, course = _bearing_and_course(pose, position, velocity)
-    limit = math.radians(SAME_WAY_DEG)
-    return bool(abs(bearing) <= limit and abs(course) <= limit)
+    return bool(abs(bearing) <= math.radians(max_bearing_deg) and abs(course) <= math.radians(SAME_WAY_DEG))
 
 
 def give_way_point(pose, position, velocity, encounter: Encounter, offset: float) -> np.ndarray | None:

@@ -227,6 +227,12 @@ class PgoaPlannerConfig(TrackOptions):
     cruise speed instead of slowing to the avoidance speed (issue 14, beyond the paper): at
     2 m/s a vessel at 1.9 m/s is followed, never passed. False: the avoidance speed, as for
     any obstacle."""
+    same_way_bearing_deg: float = 180.0
+    """How far off dead ahead [deg] a vessel going the AUV's way may be for
+    ``overtake_at_cruise``: 180, anywhere, so that a vessel on the AUV's quarter as fast as
+    its avoidance speed is left at the cruise speed instead of being run beside for ever
+    (a vessel crossing at 2 m/s herded the AUV for 300 s); 112.5, only ahead of 22.5 deg
+    abaft the beam (Rule 13's line)."""
     escape_check: bool = False
     """Beyond the paper, off by default: a plan must end where a full turning circle (R_turn,
     either side) keeps the distance constraint (b) asks for, so that the AUV does not commit
@@ -276,7 +282,7 @@ class PgoaPlannerConfig(TrackOptions):
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
         "colreg_course_std": lim.positive(10.0), "colreg_in_doubt": lim.Flag(),
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
-        "overtake_at_cruise": lim.Flag(),
+        "overtake_at_cruise": lim.Flag(), "same_way_bearing_deg": lim.Range(0.0, 180.0, "deg"),
         "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.Maybe(lim.at_least(0.0, 600.0, "s"))}
     """Field bounds (:mod:`pgoa_drake.limits`): units as in each field's docstring."""
 
@@ -432,7 +438,7 @@ class PgoaPlanner:
         (`static_clear`, :meth:`_static_clear`)."""
         if not self.config.overtake_at_cruise or not close.any() or not static_clear:
             return False
-        return any(colreg.same_way(scene.pose, tr.position, tr.velocity)
+        return any(colreg.same_way(scene.pose, tr.position, tr.velocity, self.config.same_way_bearing_deg)
                    for tr, near in zip(scene.tracks, close) if near)
 
     def _vessels_close(self, scene: Scene) -> np.ndarray:
