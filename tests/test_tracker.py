@@ -103,6 +103,16 @@ def test_in_view_by_hand():
     assert not tk.in_view(np.array([0.0, 90.0]), 5.0, ping, offsets, 80.0)      # at 85 m
 
 
+def _coast_unseen(state, t0, psi, seconds):
+    """`state` after `seconds` of pings from t0 on that see nothing, the AUV at the origin
+    heading `psi`, every beam reaching the sonar's range."""
+    offsets, reach = sonar.beam_offsets(SONAR), frozen(np.full(SONAR.n_beams, SONAR.range))
+    for n in range(1, int(round(seconds / PING)) + 1):
+        t = t0 + n * PING
+        state = tk.step(state, [], t, CFG, tk.Ping(t, frozen(np.array([0.0, 0.0, psi])), reach), offsets, SONAR.range)
+    return state
+
+
 def test_a_moving_track_out_of_the_fan_outlives_one_that_vanishes_in_view():
     # A vessel 30 m ahead of the AUV at (0, 0) is tracked to MOVING, then seen no more. Facing
     # it, the miss means it is not there: dropped after moving_coast_s. Facing away, it
@@ -110,14 +120,7 @@ def test_a_moving_track_out_of_the_fan_outlives_one_that_vanishes_in_view():
     v = np.array([0.0, 0.5])
     state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
     assert [tr.cls for tr in state.tracks] == [TrackClass.MOVING]
-    offsets, reach = sonar.beam_offsets(SONAR), frozen(np.full(SONAR.n_beams, SONAR.range))
-
-    def coast(psi, seconds):
-        s = state
-        for n in range(1, int(round(seconds / PING)) + 1):
-            t = 10.0 + n * PING
-            s = tk.step(s, [], t, CFG, tk.Ping(t, frozen(np.array([0.0, 0.0, psi])), reach), offsets, SONAR.range)
-        return s
+    coast = lambda psi, seconds: _coast_unseen(state, 10.0, psi, seconds)   # noqa: E731
 
     assert coast(0.0, CFG.moving_coast_s + 1.0).tracks == ()
     kept = coast(math.pi, CFG.moving_coast_s + 1.0).tracks
@@ -132,13 +135,7 @@ def test_only_the_time_predicted_in_view_counts_as_a_miss():
     # AUV turns back towards is met again by its track, not as a new, static one).
     v = np.array([0.0, 0.5])
     state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
-    offsets, reach = sonar.beam_offsets(SONAR), frozen(np.full(SONAR.n_beams, SONAR.range))
-
-    def coast(s, t0, psi, seconds):
-        for n in range(1, int(round(seconds / PING)) + 1):
-            t = t0 + n * PING
-            s = tk.step(s, [], t, CFG, tk.Ping(t, frozen(np.array([0.0, 0.0, psi])), reach), offsets, SONAR.range)
-        return s
+    coast = _coast_unseen
 
     away = coast(state, 10.0, math.pi, 30.0)
     assert [tr.missed_in_view_s for tr in away.tracks] == [0.0]
