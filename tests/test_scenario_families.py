@@ -202,6 +202,24 @@ def test_traffic_crosses_the_route_and_keeps_clear_of_every_static_obstacle(kind
             assert start_gap >= s.auv.safety_distance + families.TRAFFIC_CLEARANCE
 
 
+@pytest.mark.parametrize("kind", ENCOUNTERS)
+def test_traffic_added_to_an_encounter_keeps_clear_of_its_own_vessels(kind):
+    """Before, the traffic kept clear only of the vessels it placed itself: on seeds 1-100 of
+    the five kinds with 5 vessels, 11 maps started two hulls within TRAFFIC_CLEARANCE of each
+    other, 5 of them overlapping (crossing 17 among them)."""
+    for seed in range(1, 21):
+        job = bench.make_jobs([kind], ["pgoa"], [seed], None)[0]
+        own = len(bench.job_scenario(job).moving_obstacles)
+        s = _traffic_scenario(kind, seed)
+        validate_scenario(s)
+        hulls = [MovingBody.of(m).polygon_at(0.0) for m in s.moving_obstacles]
+        assert len(hulls) > own
+        gaps = [a.distance(b) for a in hulls[:own] for b in hulls[own:]]
+        assert min(gaps) >= families.TRAFFIC_CLEARANCE, (kind, seed, min(gaps))
+    if kind == "vessel_crossing":   # the overlapping map of before
+        validate_scenario(_traffic_scenario(kind, 17))
+
+
 def test_traffic_is_drawn_from_the_seed_apart_from_the_map():
     a, again, other = _traffic_scenario("dense", 2), _traffic_scenario("dense", 2), _traffic_scenario("dense", 3)
     assert a.moving_obstacles == again.moving_obstacles and a.moving_obstacles != other.moving_obstacles

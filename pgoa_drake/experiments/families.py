@@ -439,8 +439,8 @@ def traffic(scenario: Scenario, max_vessels: int, rng: np.random.Generator) -> l
     ``vessel_traffic``: 5-60 m long, 0.5-2 m/s, 45-135 deg off the leg, on a collision
     course with an AUV flying the legs at cruise speed, met TRAFFIC_FROM along the route to
     TRAFFIC_BEFORE_END before its end. A vessel is kept only if it starts in the world,
-    D_s + TRAFFIC_CLEARANCE from the AUV's start and clear of the vessels already placed,
-    and its track stays TRAFFIC_CLEARANCE clear of every static obstacle while it is in
+    D_s + TRAFFIC_CLEARANCE from the AUV's start and TRAFFIC_CLEARANCE from every vessel
+    already there (the scenario's own moving obstacles and those placed before it), and its track stays TRAFFIC_CLEARANCE clear of every static obstacle while it is in
     the world; each gets TRAFFIC_ATTEMPTS draws, so a crowded map gets fewer vessels."""
     corners, dist = _route(scenario)
     if dist[-1] - TRAFFIC_BEFORE_END <= TRAFFIC_FROM:
@@ -450,7 +450,8 @@ def traffic(scenario: Scenario, max_vessels: int, rng: np.random.Generator) -> l
     bounds = scenario.world.bounds
     start = shapely.Point(scenario.start.position)
     keep_off_start = scenario.auv.safety_distance + TRAFFIC_CLEARANCE
-    placed, bodies = [], []
+    placed = []
+    bodies = [MovingBody.of(m).polygon_at(0.0) for m in scenario.moving_obstacles]
     for _ in range(int(rng.integers(1, max_vessels + 1))):
         for _ in range(TRAFFIC_ATTEMPTS):
             d = rng.uniform(TRAFFIC_FROM, dist[-1] - TRAFFIC_BEFORE_END)
