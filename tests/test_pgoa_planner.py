@@ -126,6 +126,27 @@ def test_emergency_turn_when_nothing_else_is_left(monkeypatch):
     assert np.all(np.isfinite(res.guidance))
 
 
+@pytest.mark.parametrize("with_cruise", [False, True])
+def test_the_emergency_turn_with_a_vessel_catching_up_may_keep_the_cruise_speed(monkeypatch, with_cruise):
+    """A 15 m vessel disc 30 m behind and 25 m to starboard, coming up at (2.5, 0.8) m/s, and
+    a failed solve: at the avoidance speed (2 m/s) every turn lets it close to 18 m; tried
+    at the cruise speed too, the turn flown at 3.5 m/s keeps 26 m."""
+    planner = make_planner(PgoaPlannerConfig(emergency_cruise_with_vessels=with_cruise), SCENARIO)
+    monkeypatch.setattr(pgoa_planner.program, "solve", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("x")))
+    times = 3.0 * np.arange(1, 11)
+    centres = np.array([-30.0, -25.0]) + times[:, None] * np.array([2.5, 0.8])
+    movers = np.concatenate([centres, np.full((10, 1), 15.0)], axis=1)[None]
+    decision = pgoa_planner.Decision(EnvironmentType.SIMPLE, np.array([np.nan, np.nan]), 0)
+    res = planner._solve(0.0, STATE[:3], 2.0, np.zeros((0, 2)), decision, planner.initial_memory(), 1,
+                         movers=movers)
+    gap = np.hypot(*(res.predicted - centres).T) - 15.0
+    assert res.fallback == Fallback.EMERGENCY_TURN
+    if with_cruise:
+        assert res.guidance[7] == SCENARIO.auv.cruise_speed and gap.min() > 25.0
+    else:
+        assert res.guidance[7] == SCENARIO.auv.avoidance_speed and gap.min() < 20.0
+
+
 def test_a_still_clear_plan_is_reused_between_solves():
     planner = make_planner(PgoaPlannerConfig(reuse_plan_s=2.0), SCENARIO)
     first = plan_once(planner, box(50, 5, 60, 25))

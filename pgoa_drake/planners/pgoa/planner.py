@@ -166,6 +166,13 @@ class PgoaPlannerConfig(TrackOptions):
     breaking ties, so that in clutter where no plan stays clear over the whole horizon the
     AUV keeps the most replans to find a way; ``widest`` (the earlier reading of Rule 2's
     emergency turn) takes the one whose closest approach is the largest."""
+    emergency_cruise_with_vessels: bool = True
+    """Beyond the paper: with a MOVING track among the obstacles, the emergency turn's
+    manoeuvres are also tried at the cruise speed (at its own turn-rate bound), and the one
+    that ranks first, at either speed, is flown at its speed. A vessel catches up with an
+    AUV that slows to the avoidance speed and turns beside it; against a static obstacle the
+    radius is R_turn at any speed, so static worlds are not affected. False: the solve's
+    speed only."""
     turn_steps: list[int] = dc.field(default_factory=lambda: [1, 2, 3, 5])
     """A hard turn for this many steps, then straight: manoeuvres tried as the program's
     starts and by the emergency fallback (each way) [steps of step_s]."""
@@ -276,6 +283,7 @@ class PgoaPlannerConfig(TrackOptions):
         "exit_tolerance_deg": lim.HALF_TURN, "previous_plan_max_age_s": lim.HOLD, "reuse_plan_s": lim.HOLD,
         "reuse_goal_tolerance": lim.MARGIN, "min_plan_speed": lim.SPEED, "clearance_relax": lim.MARGIN,
         "emergency_turns": lim.count(1, 1000), "emergency_rank": lim.OneOf(EMERGENCY_RANKS),
+        "emergency_cruise_with_vessels": lim.Flag(),
         "emergency_reaction": lim.Flag(), "turn_steps": lim.Items(lim.count(1, 100), 0, 20, "step counts"),
         "escape_check": lim.Flag(), "predict_current": lim.Flag(),
         "current_model": lim.OneOf(CURRENT_MODELS), "passage_band": lim.Flag(),
@@ -972,12 +980,20 @@ class PgoaPlanner:
         if usable and program.clearance(rates_towards(goal, pos, psi, speed, c.step_s, n, bound), inputs) >= needed:
             g = guidance_vector.point(goal, pos, speed_cmd)
             return PlanResult(g, self._unsolved(mem, g, t), fallback=Fallback.RULE_POINT, **failed)
-        candidates = [np.full(n, r) for r in np.linspace(-bound, bound, c.emergency_turns)]
-        candidates += program.turns_then_straight(n, bound, c.turn_steps)
-        _, distances = prediction.predicted_distances(inputs.flown(np.array(candidates)), pos, psi, speed, c.step_s,
-                                                      inputs.obstacles, inputs.drift, inputs.movers)
-        best = candidates[prediction.longest_clear(distances, needed) if c.emergency_rank == "longest_clear"
-                          else int(np.argmax(distances.min(axis=1)))]
+        speeds = [(speed, bound, speed_cmd)]   # (predicted at, rate bound, flown at)
+        if c.emergency_cruise_with_vessels and inputs.movers is not None and speed_cmd < a.cruise_speed:
+            speeds.append((a.cruise_speed, a.max_heading_rate(a.cruise_speed), a.cruise_speed))
+        options, distances = [], []
+        for u, rate_bound, u_cmd in speeds:
+            turns = [np.full(n, r) for r in np.linspace(-rate_bound, rate_bound, c.emergency_turns)]
+            turns += program.turns_then_straight(n, rate_bound, c.turn_steps)
+            distances.append(prediction.predicted_distances(inputs.flown(np.array(turns)), pos, psi, u, c.step_s,
+                                                            inputs.obstacles, inputs.drift, inputs.movers)[1])
+            options += [(rates, u, rate_bound, u_cmd) for rates in turns]
+        distances = np.concatenate(distances)
+        best, speed, bound, speed_cmd = options[prediction.longest_clear(distances, needed)
+                                                if c.emergency_rank == "longest_clear"
+                                                else int(np.argmax(distances.min(axis=1)))]
         ro = rollout(inputs.flown(best), pos, psi, speed, c.step_s, inputs.drift)
         g = self._follow_rates(pos, psi, speed, best, ro.points, goal if usable else ro.points[-1], bound,
                                speed_cmd)
