@@ -1,6 +1,7 @@
 """Vessel encounters against the targets of issue 14:
 
     python benchmarks/check_vessel_targets.py EPISODES.csv [EPISODES.csv ...] --seeds 1-10
+    python benchmarks/check_vessel_targets.py ... --kinds vessel_head_on,vessel_crossing,vessel_overtaking,vessel_traffic
 
 Rows are the vessel encounter kinds' and those of any kind run with ``--vessels``. Per kind
 and planner: episodes, share reached, collisions (and how many with a vessel),
@@ -9,7 +10,9 @@ rules cover (head-on, crossing from starboard) with how many were passed on the 
 side. Then each planner against the targets (>= 98 % reached, 0 collisions, CPA >= D_s in
 >= 99 % of encounters, >= 95 % of the ruled encounters on the rule's side, the last meant
 for ``pgoa_colreg``) with PASS or FAIL. Rows need the ``moving_encounters`` column (bench
-tables from before it count one encounter per episode with a CPA).
+tables from before it count one encounter per episode with a CPA). ``--kinds`` keeps only
+the kinds named, e.g. the four whose vessels are at most 2 m/s, the issue's set (the
+overtaken kind's are at 4-5 m/s).
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("episodes", nargs="+", help="episodes.csv files written by pgoa bench")
     p.add_argument("--seeds", help="only these seeds, e.g. 1001-1300")
+    p.add_argument("--kinds", help="only these kinds, comma-separated")
     args = p.parse_args(argv)
     try:
         rows = bench.read_tables(args.episodes, args.seeds)
@@ -57,6 +61,9 @@ def main(argv: list[str]) -> int:
         return 2
     # The encounter kinds, and any kind a bench ran with --vessels.
     rows = [r for r in rows if str(r["kind"]).startswith("vessel_") or _encounters(r) > 0]
+    if args.kinds:
+        kinds = {k.strip() for k in args.kinds.split(",") if k.strip()}
+        rows = [r for r in rows if r["kind"] in kinds]
     if not rows:
         print("error: no vessel episodes in the given tables and seeds", file=sys.stderr)
         return 2
