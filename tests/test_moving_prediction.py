@@ -121,7 +121,9 @@ def test_a_moving_tracks_returns_stay_out_of_the_memory_and_its_prediction_shape
     assert perception.n_obstacles >= 1
     vessel_then = {}
     for use_tracks in (True, False):
-        planner = PgoaPlanner(PgoaPlannerConfig(use_tracks=use_tracks), scenario)
+        # The solve fails here; the emergency turn at the solve's speed shows the side (at the
+        # cruise speed it crosses ahead instead, further off: the test below).
+        planner = PgoaPlanner(PgoaPlannerConfig(use_tracks=use_tracks, emergency_cruise_with_vessels=False), scenario)
         result = planner.plan(0.0, pose, perception, np.array([900.0, 500.0]), planner.initial_memory(),
                               tracks=tracks)
         remembered = result.memory.obstacles.points
@@ -135,6 +137,10 @@ def test_a_moving_tracks_returns_stay_out_of_the_memory_and_its_prediction_shape
     # predicted, on the starboard side, behind it, and further from where it will be.
     assert vessel_then[False][1] > 0.0 > vessel_then[True][1]
     assert vessel_then[True][0] > vessel_then[False][0] + 10.0
+    planner = PgoaPlanner(PgoaPlannerConfig(), scenario)
+    result = planner.plan(0.0, pose, perception, np.array([900.0, 500.0]), planner.initial_memory(), tracks=tracks)
+    d, _, _ = prediction.with_movers(np.full(len(times), np.inf), result.predicted, movers)
+    assert result.guidance[-1] == scenario.auv.cruise_speed and d.min() > vessel_then[True][0]
 
 
 def test_the_planner_system_hands_the_tracks_to_a_planner_that_sees_them():
@@ -204,7 +210,10 @@ def test_a_young_track_dead_ahead_is_met_as_head_on_with_colreg():
     result = plan(head_on)
     assert result.mode == Mode.GIVE_WAY and result.guidance[-1] == scenario.auv.cruise_speed
     assert result.predicted[-1, 1] < pose[1]
-    assert plan(head_on, head_on_at_cruise=False).guidance[-1] == scenario.auv.avoidance_speed
+    # Without head_on_at_cruise the solve's speed is the avoidance speed; the solve fails here,
+    # and the emergency turn beside a vessel may keep the cruise speed unless told not to.
+    assert plan(head_on, head_on_at_cruise=False, emergency_cruise_with_vessels=False).guidance[-1] == \
+        scenario.auv.avoidance_speed
     for track, config in ((dc.replace(young, extent=80.0), {}), (young, {"colreg_in_doubt": False}),
                           (dc.replace(young, hits=80, cls=TrackClass.STATIC), {}),
                           (dc.replace(young, x=frozen(np.array([575.0, 620.0, 0.0, 0.0]))), {})):
