@@ -440,8 +440,9 @@ def traffic(scenario: Scenario, max_vessels: int, rng: np.random.Generator) -> l
     course with an AUV flying the legs at cruise speed, met TRAFFIC_FROM along the route to
     TRAFFIC_BEFORE_END before its end. A vessel is kept only if it starts in the world,
     D_s + TRAFFIC_CLEARANCE from the AUV's start and TRAFFIC_CLEARANCE from every vessel
-    already there (the scenario's own moving obstacles and those placed before it), and its track stays TRAFFIC_CLEARANCE clear of every static obstacle while it is in
-    the world; each gets TRAFFIC_ATTEMPTS draws, so a crowded map gets fewer vessels."""
+    already there (the scenario's own moving obstacles and those placed before it), and its
+    track stays TRAFFIC_CLEARANCE clear of every static obstacle while it is in the world;
+    each gets TRAFFIC_ATTEMPTS draws, so a crowded map gets fewer vessels."""
     corners, dist = _route(scenario)
     if dist[-1] - TRAFFIC_BEFORE_END <= TRAFFIC_FROM:
         return []
