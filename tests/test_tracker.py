@@ -120,13 +120,11 @@ def test_a_moving_track_out_of_the_fan_outlives_one_that_vanishes_in_view():
     v = np.array([0.0, 0.5])
     state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
     assert [tr.cls for tr in state.tracks] == [TrackClass.MOVING]
-    coast = lambda psi, seconds: _coast_unseen(state, 10.0, psi, seconds)   # noqa: E731
-
-    assert coast(0.0, CFG.moving_coast_s + 1.0).tracks == ()
-    kept = coast(math.pi, CFG.moving_coast_s + 1.0).tracks
+    assert _coast_unseen(state, 10.0, 0.0, CFG.moving_coast_s + 1.0).tracks == ()
+    kept = _coast_unseen(state, 10.0, math.pi, CFG.moving_coast_s + 1.0).tracks
     assert [tr.id for tr in kept] == [0]
     assert kept[0].P[0, 0] > state.tracks[0].P[0, 0]                # predicted, at a growing uncertainty
-    assert coast(math.pi, CFG.unseen_coast_s + 1.0).tracks == ()
+    assert _coast_unseen(state, 10.0, math.pi, CFG.unseen_coast_s + 1.0).tracks == ()
 
 
 def test_only_the_time_predicted_in_view_counts_as_a_miss():
@@ -135,14 +133,12 @@ def test_only_the_time_predicted_in_view_counts_as_a_miss():
     # AUV turns back towards is met again by its track, not as a new, static one).
     v = np.array([0.0, 0.5])
     state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
-    coast = _coast_unseen
-
-    away = coast(state, 10.0, math.pi, 30.0)
+    away = _coast_unseen(state, 10.0, math.pi, 30.0)
     assert [tr.missed_in_view_s for tr in away.tracks] == [0.0]
-    facing = coast(away, 40.0, 0.0, CFG.moving_coast_s - 1.0)
+    facing = _coast_unseen(away, 40.0, 0.0, CFG.moving_coast_s - 1.0)
     assert [tr.id for tr in facing.tracks] == [0]                   # 49 s unseen, 19 s of it in view
     assert facing.tracks[0].missed_in_view_s == pytest.approx(CFG.moving_coast_s - 1.0)
-    assert coast(facing, 40.0 + CFG.moving_coast_s - 1.0, 0.0, 2.0).tracks == ()
+    assert _coast_unseen(facing, 40.0 + CFG.moving_coast_s - 1.0, 0.0, 2.0).tracks == ()
 
 
 def test_clipped_detections_cast_no_velocity_vote():
