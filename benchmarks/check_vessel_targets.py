@@ -56,13 +56,13 @@ def main(argv: list[str]) -> int:
     args = p.parse_args(argv)
     try:
         rows = bench.read_tables(args.episodes, args.seeds)
+        kinds = bench.parse_list(args.kinds, bench.all_kinds(), "--kinds") if args.kinds else None
     except bench.BenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     # The encounter kinds, and any kind a bench ran with --vessels.
     rows = [r for r in rows if str(r["kind"]).startswith("vessel_") or _encounters(r) > 0]
-    if args.kinds:
-        kinds = {k.strip() for k in args.kinds.split(",") if k.strip()}
+    if kinds:
         rows = [r for r in rows if r["kind"] in kinds]
     if not rows:
         print("error: no vessel episodes in the given tables and seeds", file=sys.stderr)
