@@ -18,34 +18,11 @@ overtaken kind's are at 4-5 m/s).
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from collections import defaultdict
 
-from pgoa_drake.config import AuvConfig
 from pgoa_drake.experiments import bench
-
-D_S = AuvConfig().safety_distance
-
-
-def _encounters(row) -> int:
-    n = row.get("moving_encounters")
-    if n is not None:
-        return int(n)
-    return 1 if row.get("moving_cpa_m") is not None and math.isfinite(row["moving_cpa_m"]) else 0
-
-
-def figures(rows: list[dict]) -> dict:
-    n = len(rows)
-    encounters = sum(_encounters(r) for r in rows)
-    cpas = [r["moving_cpa_m"] for r in rows if r.get("moving_cpa_m") is not None and math.isfinite(r["moving_cpa_m"])]
-    return {"n": n, "reached": sum(r["outcome"] == "reached" for r in rows) / n if n else float("nan"),
-            "collisions": sum(r["outcome"] == "collision" for r in rows),
-            "with_vessel": sum(r["outcome"] == "collision" and r.get("collision_with") == "moving" for r in rows),
-            "encounters": encounters, "below": sum(int(r.get("cpa_below_ds") or 0) for r in rows),
-            "least_cpa": min(cpas) if cpas else float("inf"),
-            "ruled": sum(int(r.get("colreg_encounters") or 0) for r in rows),
-            "kept": sum(int(r.get("colreg_kept") or 0) for r in rows)}
+from pgoa_drake.experiments.bench.stats import encounter_count, encounter_figures
 
 
 def main(argv: list[str]) -> int:
@@ -61,7 +38,7 @@ def main(argv: list[str]) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     # The encounter kinds, and any kind a bench ran with --vessels.
-    rows = [r for r in rows if str(r["kind"]).startswith("vessel_") or _encounters(r) > 0]
+    rows = [r for r in rows if str(r["kind"]).startswith("vessel_") or encounter_count(r) > 0]
     if kinds:
         rows = [r for r in rows if r["kind"] in kinds]
     if not rows:
@@ -75,14 +52,14 @@ def main(argv: list[str]) -> int:
           "| COLREG-ruled | on the rule's side |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for (kind, planner), group in sorted(groups.items()):
-        f = figures(group)
+        f = encounter_figures(group)
         print(f"| {kind} | {planner} | {f['n']} | {100 * f['reached']:.0f}% | {f['collisions']} ({f['with_vessel']}) "
               f"| {f['encounters']} | {f['below']} | {f['least_cpa']:.1f} | {f['ruled']} | {f['kept']} |")
     print()
     print("| planner | >= 98 % reached | 0 collisions | CPA >= D_s in >= 99 % of encounters | >= 95 % on the rule's side |")
     print("|---|---|---|---|---|")
     for planner, group in sorted(planners.items()):
-        f = figures(group)
+        f = encounter_figures(group)
         clear = 1.0 - f["below"] / f["encounters"] if f["encounters"] else float("nan")
         kept = f["kept"] / f["ruled"] if f["ruled"] else float("nan")
 

@@ -14,8 +14,11 @@ For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is (unl
 ``--planner``'s config, PGOA's by default; ``tracking.FIELD`` a TrackerConfig field of the scenarios that track, or
 ``guidance.FIELD`` a LosConfig field; the value is read as YAML), under the bench's
 ``--current``, ``--vehicle`` and ``--faults``, and writes one row per episode to --out
-(CSV: kind, seed, variant, outcome, min clearance, path ratio, time). Prints, per kind and variant: episodes reached, episodes below
-D_s - 0.5 m, the worst clearance, and the median and 95th percentile of the path ratio.
+(CSV: kind, seed, variant, outcome, min clearance, path ratio, time, and the vessel
+columns). Prints, per kind and variant: episodes reached, episodes below D_s - 0.5 m, the
+worst clearance, and the median and 95th percentile of the path ratio; with vessels, also
+collisions (with a vessel), encounters, those closer than D_s, the least CPA, and the
+COLREG-ruled encounters with those passed on the rule's side.
 Use tuning seeds (1-100) only: held-out seeds are for reporting (docs/results.md).
 """
 
@@ -29,10 +32,11 @@ import sys
 
 import yaml
 
+from pgoa_drake.cli import MOVING_KEYS
 from pgoa_drake.config import LosConfig, TrackerConfig
 from pgoa_drake.experiments import bench
 from pgoa_drake.experiments.bench.episode import conditioned_job_scenario, job_scenario, run_job
-from pgoa_drake.experiments.bench.stats import episode_figures
+from pgoa_drake.experiments.bench.stats import encounter_count, encounter_figures, episode_figures
 from pgoa_drake.planners import PLANNERS
 
 
@@ -61,6 +65,14 @@ def _summary(rows: list[dict], d_s: float) -> None:
         f = episode_figures([r for r in rows if r["kind"] == kind and r["variant"] == variant], d_s - 0.5)
         print(f"{kind:14s} {variant:28s} {f['n']:4d} {round(f['reached'] * f['n']):8d} {f['below']:8d} "
               f"{f['min_clearance']:8.1f} {f['median']:9.3f} {f['p95']:6.3f}")
+    if not any(encounter_count(r) for r in rows):
+        return
+    print(f"\n{'kind':14s} {'variant':28s} {'collide':>7s} {'vessel':>6s} {'encount':>7s} {'CPA<Ds':>6s} "
+          f"{'least m':>7s} {'ruled':>5s} {'kept':>5s}")
+    for kind, variant in keys:
+        f = encounter_figures([r for r in rows if r["kind"] == kind and r["variant"] == variant])
+        print(f"{kind:14s} {variant:28s} {f['collisions']:7d} {f['with_vessel']:6d} {f['encounters']:7d} "
+              f"{f['below']:6d} {f['least_cpa']:7.1f} {f['ruled']:5d} {f['kept']:5d}")
 
 
 def main(argv=None) -> int:
@@ -113,7 +125,7 @@ def main(argv=None) -> int:
     rows = []
     with open(args.out, "w", newline="") as f:
         writer = csv.DictWriter(f, ["kind", "seed", "variant", "outcome", "min_clearance_m",
-                                    "path_length_ratio", "time_s"], extrasaction="ignore")
+                                    "path_length_ratio", "time_s", *MOVING_KEYS], extrasaction="ignore")
         writer.writeheader()
         for name, overrides in variants:
             runner = functools.partial(run_job, scenario_of=functools.partial(_with_settings, overrides, conditions))

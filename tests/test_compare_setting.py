@@ -49,3 +49,17 @@ def test_another_planner_with_its_own_setting(tmp_path):
                                  "--workers", "1", "--out", str(out)]) == 0
     rows = list(csv.DictReader(out.open()))
     assert [(r["kind"], r["seed"], r["variant"]) for r in rows] == [("simple", "1", "predict_current=true")]
+
+
+def test_the_summary_adds_the_vessel_figures_when_there_are_encounters(capsys):
+    row = dict(kind="vessel_crossing", variant="default", outcome="reached", min_clearance_m=30.0,
+               path_length_ratio=1.1, moving_encounters=2, moving_cpa_m=21.0, cpa_below_ds=1,
+               colreg_encounters=1, colreg_kept=0, collision_with="")
+    compare_setting._summary([row, dict(row, variant="x=1", moving_cpa_m=35.0, cpa_below_ds=0, colreg_kept=1)], 25.0)
+    lines = capsys.readouterr().out.splitlines()
+    table = lines[lines.index("") + 2:]
+    assert table[0].split() == ["vessel_crossing", "default", "0", "0", "2", "1", "21.0", "1", "0"]
+    assert table[1].split() == ["vessel_crossing", "x=1", "0", "0", "2", "0", "35.0", "1", "1"]
+    compare_setting._summary([dict(kind="simple", variant="default", outcome="reached", min_clearance_m=30.0,
+                                   path_length_ratio=1.1)], 25.0)
+    assert "" not in capsys.readouterr().out.splitlines()          # no vessels: no second table

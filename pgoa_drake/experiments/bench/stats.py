@@ -95,6 +95,32 @@ def episode_figures(rows: list[dict], clearance_floor: float) -> dict:
                 p95=float(np.percentile(ratios, 95)) if ratios else math.nan, ratios=ratios)
 
 
+def encounter_count(row: dict) -> int:
+    """How many moving obstacles the episode `row` met (its ``moving_encounters``; a table
+    from before that column counts one for an episode with a finite CPA)."""
+    n = row.get("moving_encounters")
+    if n is not None:
+        return int(n)
+    return 1 if _finite(row.get("moving_cpa_m")) else 0
+
+
+def encounter_figures(rows: list[dict]) -> dict:
+    """The figures the vessel targets (issue 14) are checked on, over the episode rows `rows`:
+    n, the share reached, collisions (``with_vessel``: those with a moving obstacle),
+    encounters, how many passed closer than D_s (``below``), the least CPA [m], and the
+    encounters the COLREG rules give a side for (``ruled``) and those passed on it (``kept``)."""
+    n = len(rows)
+    cpas = [float(r["moving_cpa_m"]) for r in rows if _finite(r.get("moving_cpa_m"))]
+    return {"n": n, "reached": sum(r["outcome"] == "reached" for r in rows) / n if n else math.nan,
+            "collisions": sum(r["outcome"] == "collision" for r in rows),
+            "with_vessel": sum(r["outcome"] == "collision" and r.get("collision_with") == "moving" for r in rows),
+            "encounters": sum(encounter_count(r) for r in rows),
+            "below": sum(int(r.get("cpa_below_ds") or 0) for r in rows),
+            "least_cpa": min(cpas) if cpas else math.inf,
+            "ruled": sum(int(r.get("colreg_encounters") or 0) for r in rows),
+            "kept": sum(int(r.get("colreg_kept") or 0) for r in rows)}
+
+
 def summarise(rows: list[dict]) -> list[dict]:
     """One summary row per (kind, planner), in sorted order.
 
