@@ -344,6 +344,12 @@ class TrackerConfig:
     """A MOVING track is dropped this long after it was last seen, wherever it is predicted
     [s]: a vessel beside or behind the AUV (outside the fan, or its near side beyond the
     range) cannot be seen, and is still predicted, at its growing uncertainty."""
+    max_position_std: float = 30.0
+    """A MOVING track not seen is dropped once its position's standard deviation exceeds this
+    [m] (the larger axis's): its prediction no longer says where the vessel is, and the
+    planner would keep clear of a disc of several D_s round it for as long as it coasts (a
+    fragment of a hull, MOVING after a few updates with its velocity known to +-1.7 m/s,
+    grew to 100 m in a minute and turned the AUV away from its target)."""
     min_speed: float = 0.3
     """Speeds below this never count as moving [m/s]."""
     moving_test: float = CHI2_2DOF_99
@@ -359,6 +365,13 @@ class TrackerConfig:
     is clipped."""
     range_fraction: float = 0.95
     """A detection with a return beyond this fraction of the sonar range is clipped."""
+    anchor_ends: bool = True
+    """A detection clipped at one end only updates its track through its other end, held at
+    a fixed offset from the track's centre (:func:`~pgoa_drake.tracking.tracker.step`;
+    false: through the middle of what it shows, at the standard deviation of its whole
+    extent). A hull coming into range or out of the fan shows more or less of itself from
+    ping to ping, so the middle of what shows slides along it, steadily, one way; its
+    unclipped end is a fixed point of the hull."""
     merge_distance: float = 8.0
     """Perceived obstacles whose returns come within this of each other are one detection
     [m]: a vessel's bow and side split where the range jumps."""
@@ -376,9 +389,9 @@ class TrackerConfig:
         "extent_std_fraction": lim.positive(1.0), "gate": lim.positive(1e6),
         "gate_min_m": lim.MARGIN, "initial_speed_std": lim.SPEED, "confirm_hits": lim.count(1, 1000),
         "max_coast_s": lim.HOLD, "tentative_coast_s": lim.HOLD, "moving_coast_s": lim.HOLD, "unseen_coast_s": lim.HOLD,
-        "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),
+        "max_position_std": lim.DISTANCE, "min_speed": lim.at_least(0.0, lim.MAX_SPEED, "m/s"),
         "moving_test": lim.positive(1e6), "moving_votes": lim.count(1, 1000), "max_moving_extent": lim.DISTANCE,
-        "edge_beams": lim.count(0, lim.MAX_BEAMS), "range_fraction": lim.positive(1.0),
+        "edge_beams": lim.count(0, lim.MAX_BEAMS), "range_fraction": lim.positive(1.0), "anchor_ends": lim.Flag(),
         "merge_distance": lim.MARGIN, "free_lags_s": lim.Items(lim.positive(lim.MAX_TIME, "s"), 1, 16, "lags"),
         "free_margin": lim.MARGIN, "free_points": lim.count(1, lim.MAX_BEAMS)}
 

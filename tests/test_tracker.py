@@ -1,5 +1,6 @@
 """The obstacle tracker (issue 14, part 2) on synthetic detections and on real pings."""
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -127,6 +128,19 @@ def test_a_moving_track_out_of_the_fan_outlives_one_that_vanishes_in_view():
     assert _coast_unseen(state, 10.0, math.pi, CFG.unseen_coast_s + 1.0).tracks == ()
 
 
+def test_a_moving_track_whose_prediction_has_spread_past_max_position_std_is_dropped():
+    # The same vessel out of the fan, its velocity known to +-1.7 m/s (a hull's fragment
+    # after a few updates): its position's standard deviation passes 30 m within about 18 s,
+    # and it is dropped then, long before unseen_coast_s.
+    v = np.array([0.0, 0.5])
+    state, _ = _run(lambda t: [np.array([30.0, 0.0]) + v * t], 10.0)
+    (tr,) = state.tracks
+    vague = dc.replace(state, tracks=(dc.replace(tr, P=frozen(np.diag([4.0, 4.0, 1.7 ** 2, 1.7 ** 2]))),))
+    assert [t.id for t in _coast_unseen(vague, 10.0, math.pi, 15.0).tracks] == [0]
+    assert _coast_unseen(vague, 10.0, math.pi, 20.0).tracks == ()
+    assert [t.id for t in _coast_unseen(state, 10.0, math.pi, 20.0).tracks] == [0]    # known to +-0.1 m/s: kept
+
+
 def test_only_the_time_predicted_in_view_counts_as_a_miss():
     # A MOVING track out of the fan for 30 s is not dropped the moment the AUV turns to face
     # where it is predicted: it gets moving_coast_s in view from then (a vessel abeam that the
@@ -160,7 +174,7 @@ SONAR = SonarConfig()
 PERCEPTION = PerceptionConfig()
 
 
-def _ping_track(world, pose_at, seconds):
+def _ping_track(world, pose_at, seconds, config=CFG):
     offsets = sonar.beam_offsets(SONAR)
     noise = sonar.NoiseTable(7, SONAR.n_beams)
     state, classes = TrackerState(), []
@@ -168,8 +182,8 @@ def _ping_track(world, pose_at, seconds):
         t = n * PING
         pose = pose_at(t)
         ranges = sonar.scan(world, pose, SONAR, offsets, noise.row(n), t=t)
-        found = tk.detections(perceive(ranges, pose[:3], SONAR, PERCEPTION), SONAR.n_beams, SONAR.range, CFG)
-        state = tk.step(state, found, t, CFG, tk.ping_of(t, pose, ranges, SONAR.range), offsets, SONAR.range)
+        found = tk.detections(perceive(ranges, pose[:3], SONAR, PERCEPTION), SONAR.n_beams, SONAR.range, config)
+        state = tk.step(state, found, t, config, tk.ping_of(t, pose, ranges, SONAR.range), offsets, SONAR.range)
         classes.append({tr.id: tr.cls for tr in state.tracks})
     return state, classes
 
@@ -182,6 +196,38 @@ def test_a_real_vessel_crossing_the_fan_is_tracked_as_moving():
     moving = [tr for tr in state.tracks if tr.cls == TrackClass.MOVING]
     assert len(moving) == 1
     assert np.hypot(*(moving[0].velocity - [0.0, 1.5])) < 0.3
+
+
+def test_a_hull_coming_into_range_bow_first_is_tracked_at_its_speed_through_its_bow():
+    # A 60 m x 8 m hull at 2 m/s along its length, 70 m ahead of a still AUV, its bow in
+    # range and its stern beyond it for the first 25 s: the part in range grows at the bow's
+    # speed, so the middle of what shows moves at 1 m/s. Through the bow, held at its offset
+    # from the centre, the track moves at the hull's 2 m/s.
+    body = MovingBody([[-30, -4], [27, -4], [30, 0], [27, 4], [-30, 4]],
+                      ConstantVelocity([70.0, -60.0], heading_deg=90.0, speed=2.0))
+    still = lambda t: np.array([0.0, 0.0, 0.0, 0.0])
+    errors = {}
+    for anchored in (True, False):
+        state, _ = _ping_track(World([], moving=(body,)), still, 20.0, dc.replace(CFG, anchor_ends=anchored))
+        (track,) = [tr for tr in state.tracks if tr.cls != TrackClass.TENTATIVE]
+        errors[anchored] = float(np.hypot(*(track.velocity - [0.0, 2.0])))
+        if anchored:   # its disc takes in the side seen so far: y from the range's -45 m to the bow's +10 m
+            side = np.column_stack([np.full(6, 66.0), np.linspace(-40.0, 10.0, 6)])
+            assert np.hypot(*(side - track.position).T).max() <= track.extent + 1.0
+    assert errors[True] < 0.3                    # [m/s]
+    assert errors[False] > 0.6                   # the middle's slide, 1 m/s, less what the filter doubts
+
+
+def test_detections_say_which_end_is_clipped():
+    # Returns from beam 0 (the fan's edge) out to one near the range: both ends clipped; one
+    # in the middle of the fan and near: neither.
+    pts = np.array([[10.0, 0.0], [10.0, 1.0], [10.0, 2.0]])
+    edge, far = tk.detection_of(pts, 0, 2, np.array([10.0, 10.0, 79.0]), 80, 80.0, CFG), \
+        tk.detection_of(pts, 30, 32, np.array([10.0, 79.0, 10.0]), 80, 80.0, CFG)
+    assert edge.ends_clipped == (True, True) and edge.clipped
+    assert far.ends_clipped == (False, False) and far.clipped    # a far return inside: clipped, ends whole
+    whole = tk.detection_of(pts, 30, 32, np.array([10.0, 10.0, 10.0]), 80, 80.0, CFG)
+    assert whole.ends_clipped == (False, False) and not whole.clipped
 
 
 def test_a_real_wall_passed_at_cruise_speed_is_static():

@@ -75,6 +75,10 @@ class Detection(Immutable):
     the view, not with the obstacle."""
     points: np.ndarray | None = None
     """Its returns' world points (m, 2), read-only (None: no free-space test)."""
+    ends_clipped: tuple[bool, bool] | None = None
+    """Whether its first and its last return (points[0], points[-1], in beam order) may be cut
+    by the fan's edge or the range: within ``edge_beams`` of the edge, or beyond
+    ``range_fraction`` of the range (None: not known; no anchoring)."""
 
 
 @dc.dataclass(frozen=True, slots=True, eq=False)
@@ -96,6 +100,9 @@ class Track(Immutable):
     missed_in_view_s: float = 0.0
     """How long since its last update it has been predicted where the sonar could see it
     and was not seen [s] (MOVING tracks; :func:`in_view`)."""
+    anchors: np.ndarray | None = None
+    """(2, 2) the offsets from the first and the last end of its detections to its centre,
+    a row NaN where that end was clipped when last seen (``anchor_ends``); read-only."""
 
     @property
     def position(self) -> np.ndarray:
@@ -229,12 +236,14 @@ def detections_of(points: list, first_beams: list, last_beams: list, ranges: lis
     centres = 0.5 * (every[starts] + every[starts + sizes - 1])
     off = every - np.repeat(centres, sizes, axis=0)
     extents = np.maximum.reduceat(np.hypot(off[:, 0], off[:, 1]), starts)
-    far = np.logical_or.reduceat(np.concatenate(ranges) > config.range_fraction * max_range, starts)
+    beyond = np.concatenate(ranges) > config.range_fraction * max_range
+    far = np.logical_or.reduceat(beyond, starts)
     out = []
     for k, pts in enumerate(points):
-        clipped = (first_beams[k] < config.edge_beams or last_beams[k] > n_beams - 1 - config.edge_beams
-                   or bool(far[k]))
-        out.append(Detection(frozen(centres[k]), float(extents[k]), bool(clipped), frozen(np.asarray(pts, float))))
+        ends = (bool(first_beams[k] < config.edge_beams or beyond[starts[k]]),
+                bool(last_beams[k] > n_beams - 1 - config.edge_beams or beyond[starts[k] + sizes[k] - 1]))
+        out.append(Detection(frozen(centres[k]), float(extents[k]), bool(ends[0] or ends[1] or far[k]),
+                             frozen(np.asarray(pts, float)), ends))
     return out
 
 
@@ -313,6 +322,44 @@ def _measurement_std(d: Detection, config: TrackerConfig) -> float:
     return max(config.measurement_std, (1.0 if d.clipped else config.extent_std_fraction) * d.extent)
 
 
+def _measurement(tr: Track, x: np.ndarray, P: np.ndarray, d: Detection, config: TrackerConfig
+                 ) -> tuple[np.ndarray, float, int | None]:
+    """(z, its standard deviation [m], the end it came through or None) of the update of the
+    predicted track (x, P) by `d` (``anchor_ends``). A detection clipped at one end only
+    measures the centre as its other end plus that end's anchor (the offset from it to the
+    centre when it was last seen): a fixed point of the hull, not the middle of what shows,
+    which slides along the hull. Else, or where no anchor is known, or where the anchored
+    centre falls outside the gate (the view's end has moved to another corner of the hull),
+    the middle of the detection at its own standard deviation."""
+    middle = (d.centre, _measurement_std(d, config), None)
+    if not config.anchor_ends or d.ends_clipped is None or d.points is None or tr.anchors is None \
+            or d.ends_clipped[0] == d.ends_clipped[1]:
+        return middle
+    e = 1 if d.ends_clipped[0] else 0
+    anchor = tr.anchors[e]
+    if not np.isfinite(anchor).all():
+        return middle
+    z = d.points[-e] + anchor
+    y, S = innovation(x, P, z, config.measurement_std)
+    if float(y @ np.linalg.solve(S, y)) > config.gate:
+        return middle
+    return z, config.measurement_std, e
+
+
+def _anchors(d: Detection, x: np.ndarray, held: int | None, before: np.ndarray | None,
+             config: TrackerConfig) -> np.ndarray | None:
+    """A track's anchors after its update to `x` by `d` through the end `held` (or None,
+    :func:`_measurement`): that end keeps its anchor, each other unclipped end gets its
+    offset to the updated centre, and a clipped end none."""
+    if not config.anchor_ends or d.ends_clipped is None or d.points is None:
+        return None
+    out = np.full((2, 2), np.nan)
+    for k in (0, 1):
+        if not d.ends_clipped[k]:
+            out[k] = before[k] if k == held else x[:2] - d.points[-k]
+    return frozen(out)
+
+
 def _moving_evidence(x: np.ndarray, P: np.ndarray, config: TrackerConfig) -> bool:
     v = x[2:]
     if float(np.hypot(*v)) < config.min_speed:
@@ -341,14 +388,15 @@ def in_view(position: np.ndarray, extent: float, ping: Ping, offsets: np.ndarray
     return float(offsets.min()) <= bearing <= float(offsets.max()) and near <= max_range
 
 
-def _coasted(tr: Track, x: np.ndarray, t: float, dt: float, ping: Ping | None, offsets, max_range: float,
-             config: TrackerConfig) -> float | None:
-    """The unmatched track `tr` (predicted at `x`) at time `t`, `dt` [s] after the last ping:
-    its time missed in view if it is kept, None if it is dropped. A tentative track is kept
-    tentative_coast_s after its last sighting, a static one max_coast_s. A MOVING one is
-    dropped once it has been predicted in view, and not seen, for moving_coast_s in all
-    since its last sighting (then it is not where it is predicted), or unseen_coast_s after
-    that sighting whatever the view; without the ping, moving_coast_s after it."""
+def _coasted(tr: Track, x: np.ndarray, P: np.ndarray, t: float, dt: float, ping: Ping | None, offsets,
+             max_range: float, config: TrackerConfig) -> float | None:
+    """The unmatched track `tr` (predicted at `x`, covariance `P`) at time `t`, `dt` [s] after
+    the last ping: its time missed in view if it is kept, None if it is dropped. A tentative
+    track is kept tentative_coast_s after its last sighting, a static one max_coast_s. A
+    MOVING one is dropped once it has been predicted in view, and not seen, for
+    moving_coast_s in all since its last sighting (then it is not where it is predicted),
+    unseen_coast_s after that sighting whatever the view, or once its position's standard
+    deviation exceeds max_position_std; without the ping, moving_coast_s after it."""
     since = t - tr.t_seen
     if tr.cls == TrackClass.TENTATIVE:
         return 0.0 if since <= config.tentative_coast_s else None
@@ -357,7 +405,8 @@ def _coasted(tr: Track, x: np.ndarray, t: float, dt: float, ping: Ping | None, o
     if ping is None or offsets is None:
         return 0.0 if since <= config.moving_coast_s else None
     missed = tr.missed_in_view_s + (dt if in_view(x, tr.extent, ping, offsets, max_range) else 0.0)
-    return missed if missed <= config.moving_coast_s and since <= config.unseen_coast_s else None
+    lost = max(P[0, 0], P[1, 1]) > config.max_position_std ** 2
+    return missed if missed <= config.moving_coast_s and since <= config.unseen_coast_s and not lost else None
 
 
 def _kept(seen: tuple, t: float, config: TrackerConfig) -> tuple:
@@ -414,21 +463,25 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     # Every matched track's update at once.
     matched = sorted(detection_of_track)
     if matched:
-        js = [detection_of_track[i] for i in matched]
-        X_up, P_up = update(X[matched], P_all[matched], centres[js], stds[js])
-        updated = {i: (X_up[k], P_up[k]) for k, i in enumerate(matched)}
+        measured = [_measurement(predicted[i][0], X[i], P_all[i], found[detection_of_track[i]], config)
+                    for i in matched]
+        X_up, P_up = update(X[matched], P_all[matched], np.array([m[0] for m in measured]),
+                            np.array([m[1] for m in measured]))
+        updated = {i: (X_up[k], P_up[k], measured[k][2]) for k, i in enumerate(matched)}
     tracks = []
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
         if j is None:
-            missed = _coasted(tr, x, t, dt, ping, offsets, max_range, config)
+            missed = _coasted(tr, x, P, t, dt, ping, offsets, max_range, config)
             if missed is not None:
                 tracks.append(dc.replace(tr, x=frozen(x), P=frozen(P), missed_in_view_s=missed))
             continue
         d = found[j]
-        x, P = updated[i]
+        x, P, held = updated[i]
         votes = tr.votes
         extent = max(tr.extent, d.extent) if not d.clipped else tr.extent
+        if held is not None:   # a fixed point of the hull reaches at least this far along it
+            extent = max(extent, float(np.hypot(*(d.points - x[:2]).T).max()))
         seen = tr.seen
         if extent <= config.max_moving_extent:   # a larger one is STATIC whatever the votes
             votes = max(0, votes + _vote(int(moved.get(i, 0)), d, x, P, offsets, config))
@@ -439,15 +492,17 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
             seen = ()
         hits = tr.hits + 1
         tracks.append(Track(tr.id, frozen(x), frozen(P), extent, hits, votes, t,
-                            _classify(votes, hits, extent, tr.cls, config), seen))
+                            _classify(votes, hits, extent, tr.cls, config), seen,
+                            anchors=_anchors(d, x, held, tr.anchors, config)))
     next_id = state.next_id
     for j, d in enumerate(found):
         if j in track_of:
             continue
         P = np.diag([_measurement_std(d, config) ** 2] * 2 + [config.initial_speed_std ** 2] * 2)
-        tracks.append(Track(next_id, frozen(np.array([*d.centre, 0.0, 0.0])), frozen(P), d.extent, 1, 0, t,
+        x = np.array([*d.centre, 0.0, 0.0])
+        tracks.append(Track(next_id, frozen(x), frozen(P), d.extent, 1, 0, t,
                             _classify(0, 1, d.extent, TrackClass.TENTATIVE, config),
-                            () if d.points is None else ((t, d.points),)))
+                            () if d.points is None else ((t, d.points),), anchors=_anchors(d, x, None, None, config)))
         next_id += 1
     pings = state.pings
     if ping is not None:   # oldest first: drop from the front what no lag can pick
