@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake.planners.pgoa.colreg import Encounter, encounter_of, give_way_point
+from pgoa_drake.planners.pgoa.colreg import Encounter, encounter_of, give_way_point, past
 from pgoa_drake.planners.pgoa.modes import Mode, next_mode
 
 POSE = np.array([0.0, 0.0, math.pi / 2])    # at the origin heading north
@@ -39,6 +39,20 @@ def test_give_way_points_are_on_the_rules_side():
                                       Encounter.CROSSING_STARBOARD, 50.0), [110.0, 40.0])
     for kind in (Encounter.CROSSING_PORT, Encounter.OVERTAKING, Encounter.NONE):
         assert give_way_point(POSE, np.array([0.0, 60.0]), np.array([1.0, 0.0]), kind, 50.0) is None
+
+
+def test_past_by_hand():
+    # A vessel at the origin heading east (+x) at 2 m/s.
+    at, v = np.zeros(2), np.array([2.0, 0.0])
+    # Met head-on: past once the AUV is abaft its beam (x < 0), on either side.
+    assert not past(np.array([10.0, 30.0, 0.0]), at, v, Encounter.HEAD_ON)
+    assert past(np.array([-5.0, 30.0, 0.0]), at, v, Encounter.HEAD_ON)
+    # Crossing from starboard: the AUV starts on its port side (y > 0) and is past once
+    # across its wake, on its starboard side (y < 0), ahead of the beam or abaft it.
+    assert not past(np.array([-40.0, 30.0, 0.0]), at, v, Encounter.CROSSING_STARBOARD)
+    assert past(np.array([-40.0, -5.0, 0.0]), at, v, Encounter.CROSSING_STARBOARD)
+    # The situations the rules give no side for are never held.
+    assert past(np.array([-40.0, 30.0, 0.0]), at, v, Encounter.CROSSING_PORT)
 
 
 def test_a_give_way_point_takes_the_give_way_mode_before_anything_else():

@@ -220,6 +220,34 @@ def test_a_young_track_dead_ahead_is_met_as_head_on_with_colreg():
         assert plan(track, **config).mode != Mode.GIVE_WAY
 
 
+def test_a_vessel_crossing_from_starboard_is_given_way_until_the_auv_is_across_its_wake():
+    # The crossing scene: a hull 30 m to starboard crossing to port is given way (astern of
+    # it). Seconds later it has drawn ahead to port, where, judged anew, it crosses from port
+    # and gets no side; held, it is still given way, astern of it. Once the AUV is across
+    # its wake (on its starboard side) the situation ends.
+    from pgoa_drake.planners.pgoa.colreg import Encounter
+    from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
+
+    target = np.array([900.0, 500.0])
+
+    def plan(centre, memory=None, **config):
+        scenario, pose, perception, tracks = _vessel_scene(centre, target=target)
+        planner = PgoaPlanner(PgoaPlannerConfig(colreg=True, **config), scenario)
+        return planner.plan(0.0, pose, perception, target, memory or planner.initial_memory(), tracks=tracks)
+
+    first = plan((570.0, 470.0))
+    assert first.mode == Mode.GIVE_WAY and first.memory.situations == ((3, Encounter.CROSSING_STARBOARD),)
+    ahead_to_port = (570.0, 530.0)
+    held = plan(ahead_to_port, first.memory)
+    assert held.mode == Mode.GIVE_WAY and held.memory.situations == first.memory.situations
+    assert plan(ahead_to_port).mode != Mode.GIVE_WAY                            # judged anew: no side
+    unheld = plan((570.0, 470.0), colreg_hold_situation=False)
+    assert unheld.memory.situations == () and plan(ahead_to_port, unheld.memory, colreg_hold_situation=False).mode \
+        != Mode.GIVE_WAY
+    across = plan((470.0, 530.0), first.memory)                                # the AUV east of its track
+    assert across.memory.situations == () and across.mode != Mode.GIVE_WAY
+
+
 def test_dwa_keeps_its_arcs_from_a_tracked_vessel_where_it_will_be():
     # The crossing scene: DWA with the track keeps the vessel's returns out of its memory and
     # judges each arc against the vessel where it will be when the arc gets there.

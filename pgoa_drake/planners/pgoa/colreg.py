@@ -5,10 +5,10 @@ and on which side: in a head-on situation both vessels turn to starboard and pas
 port (Rule 14); a vessel that has another crossing from its starboard side keeps out of
 its way, and avoids crossing ahead of it (Rule 15), so it passes astern; the overtaking
 vessel keeps clear (Rule 13). :func:`encounter_of` tells the situation from the tracked
-vessel's bearing and course; :func:`give_way_point` is the guidance point that passes on
-the rule's side: to starboard of a vessel met head-on, astern of one crossing from
-starboard. A vessel crossing from port, or one the AUV overtakes, gets no point: the
-ordinary avoidance handles it. Pure numpy; no Drake.
+vessel's bearing and course, and :func:`past` when it ends; :func:`give_way_point` is the
+guidance point that passes on the rule's side: to starboard of a vessel met head-on,
+astern of one crossing from starboard. A vessel crossing from port, or one the AUV
+overtakes, gets no point: the ordinary avoidance handles it. Pure numpy; no Drake.
 """
 
 from __future__ import annotations
@@ -40,6 +40,10 @@ class Encounter(enum.IntEnum):
     """Rule 15 the other way: the AUV stands on (no side preference)."""
     OVERTAKING = 4
     """Rule 13: the AUV comes up on a vessel from more than 22.5 deg abaft its beam, and keeps clear."""
+
+
+GIVE_WAY_SITUATIONS = (Encounter.HEAD_ON, Encounter.CROSSING_STARBOARD)
+"""The situations in which the rules here give the AUV a side (:func:`give_way_point`)."""
 
 
 def _bearing_and_course(pose, position, velocity) -> tuple[float, float]:
@@ -83,6 +87,24 @@ def same_way(pose, position, velocity, max_bearing_deg: float = SAME_WAY_DEG) ->
         return False
     bearing, course = _bearing_and_course(pose, position, velocity)
     return bool(abs(bearing) <= math.radians(max_bearing_deg) and abs(course) <= math.radians(SAME_WAY_DEG))
+
+
+def past(pose, position, velocity, encounter: Encounter) -> bool:
+    """Whether the AUV at `pose` is past a vessel at `position` moving at `velocity` that it
+    met in the situation `encounter`, so that the situation ends (Rule 8(d): "until the
+    other vessel is finally past and clear"): abaft the beam of one met head-on, on the
+    starboard side of one crossing from starboard, i.e. across its wake. Other situations
+    are never held."""
+    v = np.asarray(velocity, float)
+    speed = float(np.hypot(*v))
+    if speed <= 0.0:
+        return True
+    rel = np.asarray(pose[:2], float) - np.asarray(position, float)
+    if encounter == Encounter.HEAD_ON:
+        return float(rel @ v) < 0.0
+    if encounter == Encounter.CROSSING_STARBOARD:
+        return float(v[0] * rel[1] - v[1] * rel[0]) < 0.0
+    return True
 
 
 def give_way_point(pose, position, velocity, encounter: Encounter, offset: float) -> np.ndarray | None:

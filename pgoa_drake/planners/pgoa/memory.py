@@ -115,6 +115,9 @@ class PgoaMemory(Immutable):
     nearest_at_plan: float = math.inf
     """The nearest remembered return at the last replan [m]: a scan whose nearest return is
     inside l_d when this was not is urgent (the emergency reaction)."""
+    situations: tuple = ()
+    """(track id, Encounter) of the vessels in a COLREG situation held until each is past
+    (``colreg_hold_situation``; :meth:`PgoaPlanner._situations`)."""
     heading_at_plan: tuple = ()
     """(t [s], psi [rad]) at the last replan (empty before the first): the turn rate flown
     since, which ``turn_lag_s``'s prediction starts from."""

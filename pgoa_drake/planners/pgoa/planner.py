@@ -203,6 +203,14 @@ class PgoaPlannerConfig(TrackOptions):
     colreg_course_std: float = 0.25
     """A track's course counts as known once its velocity's standard deviation is below this
     fraction of its speed."""
+    colreg_hold_situation: bool = True
+    """With ``colreg``: a vessel met head-on or crossing from starboard stays in that
+    situation, for its track, until it is past (:func:`colreg.past`: abaft the beam of one
+    met head-on, across the wake of one crossing; Rule 8(d), "until the other vessel is
+    finally past and clear"). As the AUV turns to starboard to pass astern of a vessel
+    crossing from starboard, that vessel draws ahead to port and would be judged crossing
+    from port, with no side, at the next replan, and the mode flipped between GIVE_WAY and
+    the ordinary avoidance. False: the situation is judged anew at every replan."""
     colreg_in_doubt: bool = True
     """With ``colreg``, Rule 14(c) ("in any doubt ... she shall assume that it does exist"):
     a track not yet MOVING that could be a vessel (``colreg_doubt_updates``,
@@ -288,7 +296,7 @@ class PgoaPlannerConfig(TrackOptions):
         "escape_check": lim.Flag(), "predict_current": lim.Flag(),
         "current_model": lim.OneOf(CURRENT_MODELS), "passage_band": lim.Flag(),
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
-        "colreg_course_std": lim.positive(10.0), "colreg_in_doubt": lim.Flag(),
+        "colreg_course_std": lim.positive(10.0), "colreg_hold_situation": lim.Flag(), "colreg_in_doubt": lim.Flag(),
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
         "overtake_at_cruise": lim.Flag(), "same_way_bearing_deg": lim.Range(0.0, 180.0, "deg"),
         "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.Maybe(lim.at_least(0.0, 600.0, "s"))}
@@ -469,24 +477,52 @@ class PgoaPlanner:
         return tuple(tr for tr in tracks.tracks if tr.cls != tracker.TrackClass.MOVING
                      and tr.hits < c.colreg_doubt_updates and tr.extent <= c.colreg_doubt_extent)
 
-    def _give_way_target(self, scene: Scene, close: np.ndarray) -> tuple[np.ndarray | None, bool]:
+    def _course_known(self, tr) -> bool:
+        """A young track's velocity can point anywhere: its course is known once the velocity's
+        standard deviation is below ``colreg_course_std`` of its speed."""
+        return math.sqrt(max(tr.P[2, 2], tr.P[3, 3])) <= self.config.colreg_course_std * float(np.hypot(*tr.velocity))
+
+    @staticmethod
+    def _way(scene: Scene) -> np.ndarray:
+        """The pose on the way to the target. COLREG situations are judged against it, not the
+        momentary heading: turning away from a vessel met head-on must not end the head-on
+        situation."""
+        return np.array([*scene.pos, scene.pose[2] + scene.target_bearing])
+
+    def _situations(self, scene: Scene, close: np.ndarray, held: tuple) -> tuple:
+        """With ``colreg`` and ``colreg_hold_situation``: (track id, Encounter) of each MOVING
+        track in a situation the rules give a side for (head-on, crossing from starboard):
+        those `held` from earlier replans, and those close vessels whose course is known
+        meet now, until the vessel is past (:func:`colreg.past`); () otherwise."""
+        c = self.config
+        if not (c.colreg and c.colreg_hold_situation):
+            return ()
+        before, way, out = dict(held), self._way(scene), []
+        for tr, near in zip(scene.tracks, close):
+            kind = before.get(tr.id)
+            if kind is None and near and self._course_known(tr):
+                kind = colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg)
+            if kind in colreg.GIVE_WAY_SITUATIONS and not colreg.past(scene.pose, tr.position, tr.velocity, kind):
+                out.append((tr.id, kind))
+        return tuple(out)
+
+    def _give_way_target(self, scene: Scene, close: np.ndarray, held: tuple = ()) -> tuple[np.ndarray | None, bool]:
         """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or
-        crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`), or of the nearest
-        track in doubt ahead on the way, met as head-on (``colreg_in_doubt``); and whether
-        that vessel is met head-on with its course known. (None, False) without one."""
+        crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`; in the situation
+        `held` for its track, if any: :meth:`_situations`), or of the nearest track in doubt
+        ahead on the way, met as head-on (``colreg_in_doubt``); and whether that vessel is met
+        head-on with its course known. (None, False) without one."""
         c = self.config
         if not c.colreg:
             return None, False
         offset = self.auv.safety_distance + c.colreg_offset
-        # The situation is judged against the way to the target, not the momentary heading:
-        # turning away from a vessel met head-on must not end the head-on situation.
-        way = np.array([*scene.pos, scene.pose[2] + scene.target_bearing])
+        way, situation = self._way(scene), dict(held)
         candidates = []
         for tr in (tr for tr, near in zip(scene.tracks, close) if near):
-            # A course not yet known (a young track's velocity can point anywhere) gives no side.
-            if math.sqrt(max(tr.P[2, 2], tr.P[3, 3])) > c.colreg_course_std * float(np.hypot(*tr.velocity)):
-                continue
-            candidates.append((tr, colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg), True))
+            if tr.id in situation:
+                candidates.append((tr, situation[tr.id], True))
+            elif self._course_known(tr):
+                candidates.append((tr, colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg), True))
         if scene.in_doubt:
             reach = min(scene.distance, self.auv.cruise_speed * c.step_s * c.horizon_steps)
             end = scene.pos + reach * rules.unit(way[2])
@@ -537,7 +573,7 @@ class PgoaPlanner:
             mem = dc.replace(mem, progress=Progress.start(scene.target, scene.distance))
         obs = self.observe(scene, mem, new_target, had_target)
         mode = next_mode(mem.mode, obs, self.config.trap_strategy)
-        return mode, obs, self._transition_actions(scene, obs, mem, mode)
+        return mode, obs, dc.replace(self._transition_actions(scene, obs, mem, mode), situations=obs.situations)
 
     def _relevant_points(self, obstacles: ObstacleMemory, pos, u: float) -> np.ndarray:
         """The remembered points that can matter this replan: within the clear-check length or
@@ -566,7 +602,8 @@ class PgoaPlanner:
             blocked = blocked or mem.route_map.segment_blocked(pos, scene.target)
         nearest = scene.nearest
         close = self._vessels_close(scene)
-        give_way_point, head_on = self._give_way_target(scene, close)
+        situations = self._situations(scene, close, mem.situations)
+        give_way_point, head_on = self._give_way_target(scene, close, situations)
         static_clear = self._static_clear(scene)
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
@@ -589,7 +626,7 @@ class PgoaPlanner:
         obs = Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
                           n_in_zone=len(in_zone), gap=self._choose_gap(scene),
-                          give_way_point=give_way_point,
+                          give_way_point=give_way_point, situations=situations,
                           overtaking=self._overtaking(scene, close, static_clear),
                           head_on_at_cruise=head_on and self.config.head_on_at_cruise and static_clear)
         if mem.route_map is None or not blocked:
