@@ -492,8 +492,8 @@ class PgoaPlanner:
     def _situations(self, scene: Scene, close: np.ndarray, held: tuple) -> tuple:
         """With ``colreg`` and ``colreg_hold_situation``: (track id, Encounter) of each MOVING
         track in a situation the rules give a side for (head-on, crossing from starboard):
-        those `held` from earlier replans, and those close vessels whose course is known
-        meet now, until the vessel is past (:func:`colreg.past`); () otherwise."""
+        those `held` from earlier replans, and those that close vessels whose course is known
+        are in now, each until its vessel is past (:func:`colreg.past`); () otherwise."""
         c = self.config
         if not (c.colreg and c.colreg_hold_situation):
             return ()
