@@ -75,10 +75,12 @@ class Detection(Immutable):
     the view, not with the obstacle."""
     points: np.ndarray | None = None
     """Its returns' world points (m, 2), read-only (None: no free-space test)."""
+    ends: np.ndarray | None = None
+    """(2, 2) its first and its last return (points[0], points[-1], in beam order), read-only
+    (None: not known; no anchoring)."""
     ends_clipped: tuple[bool, bool] | None = None
-    """Whether its first and its last return (points[0], points[-1], in beam order) may be cut
-    by the fan's edge or the range: within ``edge_beams`` of the edge, or beyond
-    ``range_fraction`` of the range (None: not known; no anchoring)."""
+    """Whether each of `ends` may be cut by the fan's edge or the range: within
+    ``edge_beams`` of the edge, or beyond ``range_fraction`` of the range."""
 
 
 @dc.dataclass(frozen=True, slots=True, eq=False)
@@ -102,7 +104,8 @@ class Track(Immutable):
     and was not seen [s] (MOVING tracks; :func:`in_view`)."""
     anchors: np.ndarray | None = None
     """(2, 2) the offsets from the first and the last end of its detections to its centre,
-    a row NaN where that end was clipped when last seen (``anchor_ends``); read-only."""
+    a row NaN where that end was clipped when last seen; None where both were, or without
+    ``anchor_ends``; read-only."""
 
     @property
     def position(self) -> np.ndarray:
@@ -233,17 +236,18 @@ def detections_of(points: list, first_beams: list, last_beams: list, ranges: lis
     sizes = np.array([len(p) for p in points])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     every = np.concatenate(points).astype(float, copy=False)
-    centres = 0.5 * (every[starts] + every[starts + sizes - 1])
+    ends = np.stack([every[starts], every[starts + sizes - 1]], axis=1)     # (K, 2, 2)
+    centres = 0.5 * (ends[:, 0] + ends[:, 1])
     off = every - np.repeat(centres, sizes, axis=0)
     extents = np.maximum.reduceat(np.hypot(off[:, 0], off[:, 1]), starts)
     beyond = np.concatenate(ranges) > config.range_fraction * max_range
     far = np.logical_or.reduceat(beyond, starts)
     out = []
     for k, pts in enumerate(points):
-        ends = (bool(first_beams[k] < config.edge_beams or beyond[starts[k]]),
-                bool(last_beams[k] > n_beams - 1 - config.edge_beams or beyond[starts[k] + sizes[k] - 1]))
-        out.append(Detection(frozen(centres[k]), float(extents[k]), bool(ends[0] or ends[1] or far[k]),
-                             frozen(np.asarray(pts, float)), ends))
+        clipped = (bool(first_beams[k] < config.edge_beams or beyond[starts[k]]),
+                   bool(last_beams[k] > n_beams - 1 - config.edge_beams or beyond[starts[k] + sizes[k] - 1]))
+        out.append(Detection(frozen(centres[k]), float(extents[k]), bool(clipped[0] or clipped[1] or far[k]),
+                             frozen(np.asarray(pts, float)), frozen(ends[k]), clipped))
     return out
 
 
@@ -322,41 +326,41 @@ def _measurement_std(d: Detection, config: TrackerConfig) -> float:
     return max(config.measurement_std, (1.0 if d.clipped else config.extent_std_fraction) * d.extent)
 
 
-def _measurement(tr: Track, x: np.ndarray, P: np.ndarray, d: Detection, config: TrackerConfig
-                 ) -> tuple[np.ndarray, float, int | None]:
-    """(z, its standard deviation [m], the end it came through or None) of the update of the
-    predicted track (x, P) by `d` (``anchor_ends``). A detection clipped at one end only
-    measures the centre as its other end plus that end's anchor (the offset from it to the
-    centre when it was last seen): a fixed point of the hull, not the middle of what shows,
-    which slides along the hull. Else, or where no anchor is known, or where the anchored
-    centre falls outside the gate (the view's end has moved to another corner of the hull),
-    the middle of the detection at its own standard deviation."""
-    middle = (d.centre, _measurement_std(d, config), None)
-    if not config.anchor_ends or d.ends_clipped is None or d.points is None or tr.anchors is None \
-            or d.ends_clipped[0] == d.ends_clipped[1]:
-        return middle
+def _anchored(tr: Track, x: np.ndarray, P: np.ndarray, d: Detection, config: TrackerConfig
+              ) -> tuple[np.ndarray, int] | None:
+    """(z, the end it came through) of the update of the predicted track (x, P) by `d`
+    through an end (``anchor_ends``), at ``measurement_std``; None for an update through the
+    middle of the detection at its own standard deviation. A detection clipped at one end
+    only measures the centre as its other end plus that end's anchor (the offset from it to
+    the centre when it was last seen): a fixed point of the hull, not the middle of what
+    shows, which slides along the hull. Not where no anchor is known, nor where the
+    anchored centre falls outside the gate (the view's end has moved to another corner)."""
+    if tr.anchors is None or d.ends is None or d.ends_clipped[0] == d.ends_clipped[1]:
+        return None
     e = 1 if d.ends_clipped[0] else 0
     anchor = tr.anchors[e]
     if not np.isfinite(anchor).all():
-        return middle
-    z = d.points[-e] + anchor
+        return None
+    z = d.ends[e] + anchor
     y, S = innovation(x, P, z, config.measurement_std)
-    if float(y @ np.linalg.solve(S, y)) > config.gate:
-        return middle
-    return z, config.measurement_std, e
+    a, b, c = S[0, 0], S[0, 1], S[1, 1]       # y^T S^-1 y in closed form, as the gating's
+    if (c * y[0] * y[0] - 2.0 * b * y[0] * y[1] + a * y[1] * y[1]) / (a * c - b * b) > config.gate:
+        return None
+    return z, e
 
 
 def _anchors(d: Detection, x: np.ndarray, held: int | None, before: np.ndarray | None,
              config: TrackerConfig) -> np.ndarray | None:
     """A track's anchors after its update to `x` by `d` through the end `held` (or None,
     :func:`_measurement`): that end keeps its anchor, each other unclipped end gets its
-    offset to the updated centre, and a clipped end none."""
-    if not config.anchor_ends or d.ends_clipped is None or d.points is None:
+    offset to the updated centre, and a clipped end none (both clipped: None)."""
+    if not config.anchor_ends or d.ends is None or all(d.ends_clipped):
         return None
+    if not any(d.ends_clipped):
+        return frozen(x[:2] - d.ends)
     out = np.full((2, 2), np.nan)
-    for k in (0, 1):
-        if not d.ends_clipped[k]:
-            out[k] = before[k] if k == held else x[:2] - d.points[-k]
+    k = 1 if d.ends_clipped[0] else 0
+    out[k] = before[k] if k == held else x[:2] - d.ends[k]
     return frozen(out)
 
 
@@ -463,11 +467,15 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
     # Every matched track's update at once.
     matched = sorted(detection_of_track)
     if matched:
-        measured = [_measurement(predicted[i][0], X[i], P_all[i], found[detection_of_track[i]], config)
-                    for i in matched]
-        X_up, P_up = update(X[matched], P_all[matched], np.array([m[0] for m in measured]),
-                            np.array([m[1] for m in measured]))
-        updated = {i: (X_up[k], P_up[k], measured[k][2]) for k, i in enumerate(matched)}
+        js = [detection_of_track[i] for i in matched]
+        z, r, through = centres[js], stds[js], [None] * len(matched)
+        if config.anchor_ends:
+            for k, (i, j) in enumerate(zip(matched, js)):
+                anchored = _anchored(predicted[i][0], X[i], P_all[i], found[j], config)
+                if anchored is not None:
+                    z[k], r[k], through[k] = anchored[0], config.measurement_std, anchored[1]
+        X_up, P_up = update(X[matched], P_all[matched], z, r)
+        updated = {i: (X_up[k], P_up[k], through[k]) for k, i in enumerate(matched)}
     tracks = []
     for i, (tr, x, P) in enumerate(predicted):
         j = detection_of_track.get(i)
