@@ -44,7 +44,7 @@ def hang_on(seed: int, job: tuple) -> dict:
     SIGTERM blocked: its own wall-time alarm is armed but its handler never runs."""
     if job[2] == seed:
         libc = ctypes.CDLL(None)
-        with bench._wall_limit(job[6]):
+        with bench._WallLimit(job[6]):
             signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGALRM, signal.SIGTERM})
             while True:
                 libc.sleep(3600)

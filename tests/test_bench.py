@@ -270,6 +270,30 @@ def test_episode_over_its_wall_limit_becomes_an_error_row():
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)   # the timer is cleared
 
 
+@pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="SIGALRM is POSIX")
+def test_a_wall_limit_converted_into_another_error_is_still_a_timeout(monkeypatch):
+    # The alarm can land while pybind11 converts a call's arguments, which turns the
+    # EpisodeWallTimeout it raises into a TypeError. The row still says timeout. The episode
+    # here waits for the alarm itself (signal.pause), and converts it as pybind11 would.
+    from pgoa_drake.experiments import simulation
+
+    def converted(scenario):
+        try:
+            signal.pause()
+        except bench.EpisodeWallTimeout:
+            raise TypeError("set_value(): incompatible function arguments") from None
+
+    monkeypatch.setattr(simulation, "run_episode", converted)
+    job, = bench.make_jobs(["simple"], ["direct"], [1], SCENARIOS, wall_limit_s=0.2)
+    row = bench.run_job(job)
+    assert row["outcome"] == "error"
+    assert row["error"] == "EpisodeWallTimeout: episode over its wall-time limit of 0.2 s"
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    # Another error before the limit is itself.
+    monkeypatch.setattr(simulation, "run_episode", lambda scenario: 1 / 0)
+    assert bench.run_job(job)["error"] == "ZeroDivisionError: division by zero"
+
+
 def test_the_wall_limit_holds_on_dask(tmp_path):
     distributed = pytest.importorskip("distributed")
     first, second = bench.make_jobs(["simple"], ["direct"], [1, 2], SCENARIOS, duration=5.0)

@@ -44,7 +44,7 @@ from pathlib import Path
 
 from pgoa_drake.experiments.bench.episode import (
     EpisodeWallTimeout,
-    _wall_limit,
+    _WallLimit,
     conditioned_job_scenario,
     job_scenario,
     resident_mb,
@@ -129,7 +129,7 @@ __all__ = [
     "Progress",
     "_run_dask",
     "_run_local",
-    "_wall_limit",
+    "_WallLimit",
     "all_kinds",
     "check_conditions",
     "conditioned_job_scenario",

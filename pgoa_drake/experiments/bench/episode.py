@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
 import signal
 import sys
@@ -17,28 +16,36 @@ class EpisodeWallTimeout(BaseException):  # not Exception: no fallback may swall
     pass
 
 
-@contextlib.contextmanager
-def _wall_limit(seconds: float | None):
+class _WallLimit:
     """Raise EpisodeWallTimeout in this thread after `seconds` of wall time (SIGALRM: POSIX,
     main thread only, so the local pool's workers; elsewhere, e.g. in a Dask worker's thread,
-    no limit). The alarm repeats every 50 ms after the limit: one raised inside a solver
-    callback can be swallowed by the solver, the next one outside it is not."""
-    usable = (seconds is not None and hasattr(signal, "setitimer")
-              and threading.current_thread() is threading.main_thread())
-    if not usable:
-        yield
-        return
+    no limit), as a context manager. The alarm repeats every 50 ms after the limit: one
+    raised inside a solver callback can be swallowed by the solver, the next one outside it
+    is not. One raised while pybind11 converts a call's arguments comes out as a TypeError
+    instead, so ``expired`` says whether the limit was reached whatever came out."""
 
-    def expire(signum, frame):
-        raise EpisodeWallTimeout(f"episode over its wall-time limit of {seconds:g} s")
+    def __init__(self, seconds: float | None):
+        self.seconds = seconds
+        self.expired = False
+        self.message = f"episode over its wall-time limit of {seconds:g} s" if seconds is not None else ""
+        self._previous = None
 
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds, 0.05)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    def _expire(self, signum, frame):
+        self.expired = True
+        raise EpisodeWallTimeout(self.message)
+
+    def __enter__(self) -> "_WallLimit":
+        if (self.seconds is not None and hasattr(signal, "setitimer")
+                and threading.current_thread() is threading.main_thread()):
+            self._previous = signal.signal(signal.SIGALRM, self._expire)
+            signal.setitimer(signal.ITIMER_REAL, self.seconds, 0.05)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._previous is not None:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, self._previous)
+            self._previous = None
 
 
 def job_scenario(job: tuple):
@@ -64,16 +71,18 @@ def run_job(job: tuple, scenario_of: Callable[[tuple], object] = job_scenario) -
     kind, planner, seed, _, _, _, wall_limit_s = job
     row = {c: None for c in COLUMNS}
     row.update(kind=kind, planner=planner, seed=seed)
+    limit = _WallLimit(wall_limit_s)
     try:
         from pgoa_drake.experiments.simulation import run_episode
 
         scenario = scenario_of(job)
-        with _wall_limit(wall_limit_s):
+        with limit:
             metrics = run_episode(scenario).metrics
         row.update({k: metrics.get(k) for k in METRIC_COLUMNS})
         row.update(kind=kind, planner=planner, seed=seed)
     except (Exception, EpisodeWallTimeout) as e:  # an episode that raises is a result too
-        row.update(outcome="error", error=f"{type(e).__name__}: {e}".splitlines()[0])
+        error = f"EpisodeWallTimeout: {limit.message}" if limit.expired else f"{type(e).__name__}: {e}"
+        row.update(outcome="error", error=error.splitlines()[0])
     row.update(_worker_memory())
     return row
 
