@@ -352,7 +352,7 @@ def _anchored(tr: Track, x: np.ndarray, P: np.ndarray, d: Detection, config: Tra
 def _anchors(d: Detection, x: np.ndarray, held: int | None, before: np.ndarray | None,
              config: TrackerConfig) -> np.ndarray | None:
     """A track's anchors after its update to `x` by `d` through the end `held` (or None,
-    :func:`_measurement`): that end keeps its anchor, each other unclipped end gets its
+    :func:`_anchored`): that end keeps its anchor, each other unclipped end gets its
     offset to the updated centre, and a clipped end none (both clipped: None)."""
     if not config.anchor_ends or d.ends is None or all(d.ends_clipped):
         return None
