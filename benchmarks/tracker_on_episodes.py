@@ -34,6 +34,12 @@ ON_VESSEL_M = 15.0
 """A track within this of a vessel's polygon is on it [m] (for the velocity error)."""
 
 
+def _velocity(body, t: float) -> np.ndarray:
+    """A moving body's velocity at `t` [m/s], over the second about it (any motion)."""
+    before, after = body.poses(np.array([t - 0.5, t + 0.5]))
+    return after[:2] - before[:2]
+
+
 def _replay(sc, ep, cfg: TrackerConfig) -> dict:
     """The tracker stepped over the episode's pings with `cfg`: pings, when a detection was
     first seen, the MOVING track ids, the first MOVING time and that track's velocity error,
@@ -57,15 +63,10 @@ def _replay(sc, ep, cfg: TrackerConfig) -> dict:
             moving_ids.add(tr.id)
             if first_moving is None and ep.world.moving:
                 first_moving = tp
-                body = ep.world.moving[0]
-                heading = body.poses(tp)[0, 2]
-                error = float(np.hypot(*(tr.velocity - body.top_speed * np.array([np.cos(heading),
-                                                                                   np.sin(heading)]))))
+                error = float(np.hypot(*(tr.velocity - _velocity(ep.world.moving[0], tp))))
             gaps = [float(b.distance(tr.position[None], tp)[0]) for b in ep.world.moving]
             if gaps and min(gaps) <= ON_VESSEL_M:
-                body = ep.world.moving[int(np.argmin(gaps))]
-                before, after = body.poses(np.array([tp - 0.5, tp + 0.5]))
-                errors.append(float(np.hypot(*(tr.velocity - (after[:2] - before[:2])))))
+                errors.append(float(np.hypot(*(tr.velocity - _velocity(ep.world.moving[int(np.argmin(gaps))], tp)))))
     return dict(pings=pings, first_seen=first_seen, moving_ids=moving_ids, first_moving=first_moving, error=error,
                 errors=errors, started=state.next_id)
 
