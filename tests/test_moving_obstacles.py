@@ -231,6 +231,29 @@ def test_encounter_situation_and_rule_side_by_hand():
     assert (astern.situation, astern.rule_side) == ("crossing_starboard", True)
     ahead = _pass((100.0, -100.0), 90.0, 0.0)
     assert (ahead.situation, ahead.rule_side) == ("crossing_starboard", False)
+    # Rule 15 asks the AUV not to cross ahead, not for a CPA abaft the beam: turned away to
+    # starboard, it meets the vessel 7 m forward of its midship (CPA 49.7 m at 28 s), lets
+    # it pass ahead, and crosses its wake 139 m astern at 64.5 s. That is astern.
+    t = np.arange(0.0, 120.0, 0.5)
+    way = np.array([[0.0, 0.0], [60.0, 0.0], [45.0, -60.0], [45.0, -110.0], [200.0, -110.0]])
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(way, axis=0).T))])
+    s = np.minimum(3.5 * t, along[-1])
+    xy = np.column_stack([np.interp(s, along, way[:, 0]), np.interp(s, along, way[:, 1])])
+    heading = np.arctan2(*np.diff(xy, axis=0, append=xy[-1:] + [1.0, 0.0])[:, ::-1].T)
+    auv = np.column_stack([xy, heading, np.full_like(t, 3.5)])
+    vessel = np.column_stack([np.full_like(t, 100.0), -100.0 + 2.0 * t, np.full_like(t, math.pi / 2)])
+    d = np.hypot(*(auv[:, :2] - vessel[:, :2]).T)
+    k = int(np.argmin(d))
+    assert (t[k], round(float(d[k]), 1), round(float(auv[k, 1] - vessel[k, 1]), 1)) == (28.0, 49.7, 7.1)
+    turned_away = metrics.encounters(t, d[:, None], auv, vessel, sight=80.0)[0]
+    assert (turned_away.situation, turned_away.rule_side) == ("crossing_starboard", True)
+    # Across the line of a vessel heading north at x = 100: 50 m behind it is astern, 50 m
+    # ahead of it is across its bow; not across the line at all, it never crossed ahead.
+    north = math.pi / 2
+    crossing = np.array([[90.0, 0.0], [110.0, 0.0]])
+    assert metrics.crossed_astern(crossing, np.array([[100.0, 50.0, north]] * 2))
+    assert not metrics.crossed_astern(crossing, np.array([[100.0, -50.0, north]] * 2))
+    assert metrics.crossed_astern(np.array([[90.0, 0.0], [95.0, 0.0]]), np.array([[100.0, -50.0, north]] * 2))
     # From port: no rule side; never within sight: no situation.
     assert _pass((100.0, 100.0), -90.0, 0.0).rule_side is None
     far = _pass((100.0, 500.0), 0.0, 0.0)

@@ -164,7 +164,7 @@ class Encounter:
     rule_side: bool | None = None
     """For 'head_on' and 'crossing_starboard': whether it was passed on the rule's side
     (head-on: the vessel on the AUV's port side at the CPA, Rule 14; crossing from
-    starboard: the CPA abaft the vessel's beam, i.e. astern of it, Rule 15); else None."""
+    starboard: the AUV did not cross ahead of it, :func:`crossed_astern`, Rule 15); else None."""
 
 
 def encounters(t: np.ndarray, distances: np.ndarray, auv_poses: np.ndarray | None = None,
@@ -185,7 +185,8 @@ def encounters(t: np.ndarray, distances: np.ndarray, auv_poses: np.ndarray | Non
 
 def _with_rule_side(e: Encounter, t, distance, auv, vessel, k: int, sight: float) -> Encounter:
     """`e` with its situation at first sight (its true velocity then, from the poses) and
-    the side it was passed on at its CPA (sample `k`)."""
+    the side it was passed on: a head-on vessel's side at its CPA (sample `k`), and for one
+    crossing from starboard where the AUV crossed its line from first sight on."""
     seen = np.flatnonzero(distance <= sight)
     if not len(seen) or len(t) < 2:
         return e
@@ -199,9 +200,27 @@ def _with_rule_side(e: Encounter, t, distance, auv, vessel, k: int, sight: float
         bearing = math.atan2(vessel[k, 1] - auv[k, 1], vessel[k, 0] - auv[k, 0]) - auv[k, 2]
         kept = math.sin(bearing) > 0.0                        # the vessel to port: port to port
     elif situation == colreg.Encounter.CROSSING_STARBOARD:
-        along = np.array([math.cos(vessel[k, 2]), math.sin(vessel[k, 2])])
-        kept = float((auv[k, :2] - vessel[k, :2]) @ along) < 0.0   # abaft its beam: astern
+        kept = crossed_astern(auv[i:, :2], vessel[i:])
     return dc.replace(e, situation=situation.name.lower(), rule_side=kept)
+
+
+def crossed_astern(auv_xy: np.ndarray, vessel_poses: np.ndarray) -> bool:
+    """Rule 15's side with a vessel crossing from starboard ("avoid crossing ahead of the
+    other vessel"): whether the AUV at `auv_xy` (N, 2), first crossing the vessel's centre
+    line (the line along its heading through its centre; `vessel_poses` (N, 3): x, y,
+    heading) after the first sample, crossed it abaft the vessel's beam, i.e. across its wake
+    and not its bow. True if it never crossed: it never crossed ahead either. Where the two
+    meet does not matter (a CPA still forward of the beam, with the AUV turned away and the
+    vessel passing ahead, is astern once the AUV crosses behind)."""
+    rel = np.asarray(auv_xy, float) - vessel_poses[:, :2]
+    c, s = np.cos(vessel_poses[:, 2]), np.sin(vessel_poses[:, 2])
+    along, lateral = rel[:, 0] * c + rel[:, 1] * s, c * rel[:, 1] - s * rel[:, 0]
+    crossed = np.flatnonzero((lateral[1:] > 0.0) != (lateral[:-1] > 0.0))
+    if not len(crossed):
+        return True
+    j = int(crossed[0])
+    f = lateral[j] / (lateral[j] - lateral[j + 1]) if lateral[j] != lateral[j + 1] else 0.0
+    return bool(along[j] + f * (along[j + 1] - along[j]) < 0.0)
 
 
 def moving_summary(found: list[Encounter], safety_distance: float) -> dict:
