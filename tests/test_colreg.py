@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake.planners.pgoa.colreg import Encounter, crosses_ahead, encounter_of, give_way_point, past
+from pgoa_drake.planners.pgoa.colreg import Encounter, encounter_of, give_way_point, past
 from pgoa_drake.planners.pgoa.modes import Mode, next_mode
 
 POSE = np.array([0.0, 0.0, math.pi / 2])    # at the origin heading north
@@ -97,31 +97,3 @@ def test_same_way_anywhere_takes_in_a_vessel_on_the_quarter():
     assert not same_way(POSE, quarter, np.array([0.0, 2.0]))
     assert same_way(POSE, quarter, np.array([0.0, 2.0]), 180.0)
     assert not same_way(POSE, quarter, np.array([0.0, -2.0]), 180.0)
-
-
-def _straight(psi: float, speed: float = 2.0, n: int = 20, h: float = 3.0):
-    """Headings (1, n + 1) and points (1, n, 2) of a straight run from the origin."""
-    t = h * np.arange(1, n + 1)
-    return np.full((1, n + 1), psi), (speed * t[:, None] * [math.cos(psi), math.sin(psi)])[None]
-
-
-@pytest.mark.parametrize("vessel, n, ahead", [
-    # The AUV east at 2 m/s crosses x = 60 at 30 s; a vessel going north at 1 m/s from
-    # (60, -40) is then at y = -10, so the AUV crosses 10 m ahead of it.
-    ((60.0, -40.0, 0.0, 1.0), 20, True),
-    ((60.0, -10.0, 0.0, 1.0), 20, False),    # at y = 20 then: 20 m astern
-    # A 15 s horizon ends at x = 30, the vessel at (60, -25): the relative motion (2, -1) m/s
-    # reaches its line in 15 s more, 25 - 15 = 10 m ahead of it.
-    ((60.0, -40.0, 0.0, 1.0), 5, True),
-    ((60.0, -10.0, 0.0, 1.0), 5, False),     # 5 - 15 = -10: astern
-    ((60.0, -40.0, 0.0, 0.0), 20, False),    # not moving: no bow to cross
-])
-def test_crosses_ahead_by_hand(vessel, n, ahead):
-    psi, points = _straight(0.0, n=n)
-    assert crosses_ahead((0.0, 0.0), psi, points, 2.0, 3.0, np.array([vessel])).tolist() == [ahead]
-
-
-def test_turned_away_the_auv_does_not_cross_ahead():
-    # Heading south, anti-parallel to a vessel going north 60 m to the east: never across its line.
-    psi, points = _straight(-math.pi / 2)
-    assert crosses_ahead((0.0, 0.0), psi, points, 2.0, 3.0, np.array([(60.0, -40.0, 0.0, 1.0)])).tolist() == [False]

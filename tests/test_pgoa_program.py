@@ -1,6 +1,5 @@
 """The predictive model, the cost (Eq 22-29) and the program (Eq 28, Sec 4.3.2)."""
 
-import dataclasses as dc
 import math
 
 import numpy as np
@@ -319,21 +318,3 @@ def test_the_program_through_a_turn_lag_has_the_gradients_of_its_flown_rates():
     turn = np.full(10, 0.08)
     flown = p.lag.flown(turn)
     assert flown[0] < 0.0 < flown[1] < flown[2] < 0.08      # still turning the other way over step 0
-
-
-def test_the_colreg_side_is_kept_where_the_distance_allows():
-    # Open water, the goal 200 m dead ahead: the cheapest plan flies straight at it, which
-    # crosses 10 m ahead of a vessel going north at 1 m/s from (60, -40). Told to keep astern
-    # of it, the plan does not. With the goal to port, a plan told to turn to starboard first
-    # does so, though a port turn is cheaper.
-    base = dict(position=np.array([0.0, 0.0]), psi=0.0, speed=2.0, step_s=3.0, obstacles=np.zeros((0, 2)),
-                rate_bound=0.08, weights=CostWeights(), min_distance=25.0)
-    guesses = program.manoeuvres(10, 0.08)
-    vessel = np.array([[60.0, -40.0, 0.0, 1.0]])
-    free = program.ProgramInput(goal=np.array([200.0, 0.0]), **base)
-    kept = dc.replace(free, astern_of=vessel)
-    assert not kept.on_side(program.solve(free, guesses).rates)[0]
-    assert kept.on_side(program.solve(kept, guesses).rates)[0]
-    to_port = program.ProgramInput(goal=np.array([100.0, 100.0]), **base)
-    assert program.solve(to_port, guesses).rates[0] > 0.0
-    assert program.solve(dc.replace(to_port, starboard_first=True), guesses).rates[0] <= 0.0

@@ -7,8 +7,7 @@ its way, and avoids crossing ahead of it (Rule 15), so it passes astern; the ove
 vessel keeps clear (Rule 13). :func:`encounter_of` tells the situation from the tracked
 vessel's bearing and course, and :func:`past` when it ends; :func:`give_way_point` is the
 guidance point that passes on the rule's side: to starboard of a vessel met head-on,
-astern of one crossing from starboard, and :func:`crosses_ahead` tells the plans that would
-cross ahead of one. A vessel crossing from port, or one the AUV
+astern of one crossing from starboard. A vessel crossing from port, or one the AUV
 overtakes, gets no point: the ordinary avoidance handles it. Pure numpy; no Drake.
 """
 
@@ -106,43 +105,6 @@ def past(pose, position, velocity, encounter: Encounter) -> bool:
     if encounter == Encounter.CROSSING_STARBOARD:
         return float(v[0] * rel[1] - v[1] * rel[0]) < 0.0
     return True
-
-
-def crosses_ahead(position, psi: np.ndarray, points: np.ndarray, speed: float, step_s: float,
-                  vessels: np.ndarray) -> np.ndarray:
-    """Rule 15 for planned paths ("avoid crossing ahead of the other vessel"): whether each
-    predicted path (`points` (G, N, 2) at steps of `step_s` [s] from `position`, headings
-    `psi` (G, N + 1), flown at `speed` [m/s]) crosses ahead of any of `vessels` (K, 4: x, y,
-    vx, vy; each at a constant velocity). Ahead: across the vessel's centre line (the line
-    along its course through its centre) forward of its beam within the horizon, or, not
-    across it by the horizon's end, with the motion relative to the vessel at the end's
-    heading bound to cross it forward of the beam. (G,) bool."""
-    psi, points = np.atleast_2d(psi), np.asarray(points, float).reshape(len(np.atleast_2d(psi)), -1, 2)
-    g, n = points.shape[:2]
-    path = np.concatenate([np.broadcast_to(np.asarray(position, float)[:2], (g, 1, 2)), points], axis=1)
-    t = step_s * np.arange(n + 1)
-    rows = np.arange(g)
-    out = np.zeros(g, bool)
-    for x, y, vx, vy in np.asarray(vessels, float).reshape(-1, 4):
-        v = math.hypot(vx, vy)
-        if v <= 0.0:
-            continue
-        a = np.array([vx, vy]) / v
-        normal = np.array([-a[1], a[0]])
-        rel = path - (np.array([x, y]) + t[:, None] * np.array([vx, vy]))
-        along, lateral = rel @ a, rel @ normal
-        changed = (lateral > 0.0) != (lateral[:, :1] > 0.0)
-        across = changed.any(axis=1)
-        j = np.maximum(np.argmax(changed, axis=1), 1)
-        l0, l1 = lateral[rows, j - 1], lateral[rows, j]
-        f = np.divide(l0, l0 - l1, out=np.zeros(g), where=l0 != l1)
-        at_line = along[rows, j - 1] + f * (along[rows, j] - along[rows, j - 1])
-        w = speed * np.column_stack([np.cos(psi[:, -1]), np.sin(psi[:, -1])]) - np.array([vx, vy])
-        w_lateral, w_along = w @ normal, w @ a
-        bound = ~across & (lateral[:, -1] * w_lateral < 0.0)
-        tau = np.divide(-lateral[:, -1], w_lateral, out=np.zeros(g), where=bound)
-        out |= (across & (at_line > 0.0)) | (bound & (along[:, -1] + w_along * tau > 0.0))
-    return out
 
 
 def give_way_point(pose, position, velocity, encounter: Encounter, offset: float) -> np.ndarray | None:

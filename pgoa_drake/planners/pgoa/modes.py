@@ -127,9 +127,6 @@ class Observation:
     situations: tuple = ()
     """With ``colreg`` and ``colreg_hold_situation``: (track id, Encounter) of the vessels in
     a situation the rules give a side for, held until each is past; carried in the memory."""
-    astern_of: np.ndarray | None = None
-    """With ``colreg`` and ``colreg_plan_side``: (K, 4) position and velocity of each close
-    vessel crossing from starboard, whose bow no plan should cross; None without one."""
     head_on_at_cruise: bool = False
     """With ``colreg`` and ``head_on_at_cruise``: the give-way point is a vessel's met head-on
     whose course is known, and no static return is within D_s + ``safety_margin``. Sets the

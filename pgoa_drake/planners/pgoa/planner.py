@@ -211,17 +211,6 @@ class PgoaPlannerConfig(TrackOptions):
     crossing from starboard, that vessel draws ahead to port and would be judged crossing
     from port, with no side, at the next replan, and the mode flipped between GIVE_WAY and
     the ordinary avoidance. False: the situation is judged anew at every replan."""
-    colreg_plan_side: bool = True
-    """With ``colreg``: the program keeps the rule's side where the distance allows it
-    (:meth:`~pgoa_drake.planners.pgoa.program.ProgramInput.on_side`): in GIVE_WAY, while the
-    give-way point is to starboard, a plan's first turn is to starboard (Rules 14-16: alter
-    course to starboard), and in any mode no
-    plan crosses ahead of a close vessel crossing from starboard (Rule 15; within the horizon
-    or, at its end, bound to). The give-way point alone left the cheapest start to the
-    program: with a vessel between the AUV and the point astern of it, that was a turn to port
-    and a run across its bow (``vessel_crossing`` 14 traced). The starts that keep the side
-    are taken when one keeps the distance, and a solve that leaves the side gives way to its
-    start; otherwise the distance comes first. False: the give-way point alone."""
     colreg_in_doubt: bool = True
     """With ``colreg``, Rule 14(c) ("in any doubt ... she shall assume that it does exist"):
     a track not yet MOVING that could be a vessel (``colreg_doubt_updates``,
@@ -307,8 +296,7 @@ class PgoaPlannerConfig(TrackOptions):
         "escape_check": lim.Flag(), "predict_current": lim.Flag(),
         "current_model": lim.OneOf(CURRENT_MODELS), "passage_band": lim.Flag(),
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
-        "colreg_course_std": lim.positive(10.0), "colreg_hold_situation": lim.Flag(), "colreg_plan_side": lim.Flag(),
-        "colreg_in_doubt": lim.Flag(),
+        "colreg_course_std": lim.positive(10.0), "colreg_hold_situation": lim.Flag(), "colreg_in_doubt": lim.Flag(),
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
         "overtake_at_cruise": lim.Flag(), "same_way_bearing_deg": lim.Range(0.0, 180.0, "deg"),
         "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.Maybe(lim.at_least(0.0, 600.0, "s"))}
@@ -344,9 +332,6 @@ class Decision:
     passage_clearance: float = math.inf
     """The clearance the way ahead offers [m]: with ``passage_band``, the Eq 22 band reaches
     no further (inf: the full band)."""
-    starboard_first: bool = False
-    """COLREG (``colreg_plan_side``, GIVE_WAY with the point to starboard): the plan turns to
-    starboard first where it can."""
 
 
 @dc.dataclass(frozen=True)
@@ -455,7 +440,7 @@ class PgoaPlanner:
             drift = HeldCourse(drift)
         speed = self.auv.cruise_speed if obs.overtaking or obs.head_on_at_cruise else self.auv.avoidance_speed
         return dc.replace(self._solve(t, scene.pose, u, scene.near, decision, mem, n_obs, drift, scene.movers, speed,
-                                      memory.heading_at_plan, obs.astern_of), mode=int(mode))
+                                      memory.heading_at_plan), mode=int(mode))
 
     def _static_clear(self, scene: Scene) -> bool:
         """No static return within D_s + safety_margin of the AUV."""
@@ -521,23 +506,6 @@ class PgoaPlanner:
                 out.append((tr.id, kind))
         return tuple(out)
 
-    def _astern_of(self, scene: Scene, close: np.ndarray, held: tuple) -> np.ndarray | None:
-        """With ``colreg`` and ``colreg_plan_side``: (K, 4) position and velocity of each close
-        vessel crossing from starboard (in the situation `held` for its track, else judged now
-        if its course is known) and not yet past, whose bow no plan should cross; None without one."""
-        c = self.config
-        if not (c.colreg and c.colreg_plan_side):
-            return None
-        situation, way, rows = dict(held), self._way(scene), []
-        for tr, near in zip(scene.tracks, close):
-            kind = situation.get(tr.id)
-            if kind is None and near and self._course_known(tr):
-                kind = colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg)
-            if kind == colreg.Encounter.CROSSING_STARBOARD and (near or tr.id in situation) \
-                    and not colreg.past(scene.pose, tr.position, tr.velocity, kind):
-                rows.append([*tr.position, *tr.velocity])
-        return np.array(rows) if rows else None
-
     def _give_way_target(self, scene: Scene, close: np.ndarray, held: tuple = ()) -> tuple[np.ndarray | None, bool]:
         """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or
         crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`; in the situation
@@ -574,9 +542,7 @@ class PgoaPlanner:
 
     def _give_way(self, scene: Scene, obs: Observation, mem: PgoaMemory):
         """COLREG: steer for the give-way point; the program keeps the predicted distances."""
-        to_starboard = rules.bearing_of(obs.give_way_point, scene.pose) < 0.0
-        return Decision(EnvironmentType.SIMPLE, obs.give_way_point, 0,
-                        starboard_first=self.config.colreg_plan_side and to_starboard), mem
+        return Decision(EnvironmentType.SIMPLE, obs.give_way_point, 0), mem
 
     @staticmethod
     def scene(t, pose, target, near, perception, movers=None, tracks=(), n_static=None, in_doubt=()) -> Scene:
@@ -638,7 +604,6 @@ class PgoaPlanner:
         close = self._vessels_close(scene)
         situations = self._situations(scene, close, mem.situations)
         give_way_point, head_on = self._give_way_target(scene, close, situations)
-        astern_of = self._astern_of(scene, close, situations)
         static_clear = self._static_clear(scene)
         # A target behind needs a U-turn whose circle reaches 2 R_turn aside.
         turn_room = abs(scene.target_bearing) <= 0.5 * math.pi or \
@@ -661,7 +626,7 @@ class PgoaPlanner:
         obs = Observation(**obs, back_at_trap_entry=trap.escape_index <= trap.entry_index,
                           trap_entry_is_here=len(mem.track) - 1 <= trap.entry_index,
                           n_in_zone=len(in_zone), gap=self._choose_gap(scene),
-                          give_way_point=give_way_point, situations=situations, astern_of=astern_of,
+                          give_way_point=give_way_point, situations=situations,
                           overtaking=self._overtaking(scene, close, static_clear),
                           head_on_at_cruise=head_on and self.config.head_on_at_cruise and static_clear)
         if mem.route_map is None or not blocked:
@@ -955,7 +920,7 @@ class PgoaPlanner:
         return prediction.TurnLag.of(tau, c.step_s, c.horizon_steps, min(max(rate, -bound), bound))
 
     def _solve(self, t, pose, u, near, decision: Decision, mem: PgoaMemory, n_obs, drift=None,
-               movers=None, speed: float | None = None, before: tuple = (), astern_of=None) -> PlanResult:
+               movers=None, speed: float | None = None, before: tuple = ()) -> PlanResult:
         """The program towards `decision`'s point, flown at `speed` [m/s] (the avoidance
         speed unless given), or the fallbacks."""
         c, a = self.config, self.auv
@@ -983,8 +948,7 @@ class PgoaPlanner:
             obstacles=near, rate_bound=bound, weights=weights,
             min_distance=max(0.0, min(a.safety_distance, current - c.clearance_relax, decision.min_distance)),
             first_turn=first_turn, first_turn_side=decision.side, drift=drift, movers=movers,
-            lag=self._turn_lag(t, psi, before, a.max_heading_rate(u)), astern_of=astern_of,
-            starboard_first=decision.starboard_first)
+            lag=self._turn_lag(t, psi, before, a.max_heading_rate(u)))
         cache = mem.cache
         if (c.reuse_plan_s > 0 and cache.rates is not None and cache.solve_goal is not None
                 and t - cache.solve_time < c.reuse_plan_s - 1e-6

@@ -25,7 +25,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
-from pgoa_drake.planners.pgoa import colreg, prediction
+from pgoa_drake.planners.pgoa import prediction
 from pgoa_drake.planners.pgoa.prediction import CostWeights
 
 SOLVERS = ("snopt", "ipopt")
@@ -69,12 +69,6 @@ class ProgramInput:
     lag: prediction.TurnLag | None = None
     """The vehicle's turn lag the prediction flies the commanded rates through (None: the
     paper's Eq 3, the commanded rate at once)."""
-    astern_of: np.ndarray | None = None
-    """(K, 4) vessels crossing from starboard (x, y, vx, vy) that a plan should not cross
-    ahead of (COLREG Rule 15, :func:`~.colreg.crosses_ahead`; None: none). See :meth:`on_side`."""
-    starboard_first: bool = False
-    """COLREG (Rules 14-16, giving way): a plan should turn to starboard, not port, first. See
-    :meth:`on_side`."""
 
     @property
     def has_obstacles(self) -> bool:
@@ -83,19 +77,6 @@ class ProgramInput:
     def flown(self, rates: np.ndarray) -> np.ndarray:
         """The rates the prediction flies for the commanded `rates` ((N,) or (G, N))."""
         return prediction.flown_rates(rates, self.lag)
-
-    def on_side(self, rates: np.ndarray) -> np.ndarray:
-        """Whether each of the commanded `rates` ((N,) or (G, N)) keeps the COLREG side: its
-        first rate not to port (with `starboard_first`) and not crossing ahead of a vessel of
-        `astern_of` ((G,) bool; all True with neither). :func:`solve` takes only starts on the
-        side where one keeps the distance, and keeps such a start if its solve leaves the side."""
-        r = np.atleast_2d(np.asarray(rates, float))
-        ok = r[:, 0] <= 0.0 if self.starboard_first else np.ones(len(r), bool)
-        if self.astern_of is not None and len(self.astern_of):
-            psi, points = prediction.batch_rollout(self.flown(r), self.position, self.psi, self.speed, self.step_s,
-                                                   self.drift)
-            ok &= ~colreg.crosses_ahead(self.position, psi, points, self.speed, self.step_s, self.astern_of)
-        return ok
 
 
 @dc.dataclass(frozen=True)
@@ -188,9 +169,6 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     costs, clear = prediction.costs_and_clearances(p.flown(np.array(guesses)), p.position, p.psi, p.speed, p.step_s,
                                                    p.goal, p.obstacles, p.weights, p.drift, p.movers)
     ok = clear >= p.min_distance - FEASIBILITY_TOLERANCE
-    side = p.on_side(np.array(guesses))
-    if (ok & side).any():   # the COLREG side where the distance allows it
-        ok &= side
     k = int(np.flatnonzero(ok)[np.argmin(costs[ok])]) if ok.any() else int(np.argmax(clear))
     x0, initial_cost, start_feasible = guesses[k], float(costs[k]), bool(ok[k])
 
@@ -227,9 +205,6 @@ def solve(p: ProgramInput, initial_guesses: list[np.ndarray], *, solver: str = "
     d_min = clearance(rates, p)
     success = bool(result.is_success())
     feasible = d_min >= p.min_distance - FEASIBILITY_TOLERANCE
-    if start_feasible and side[k] and not p.on_side(rates)[0]:
-        # The solve slid from a start on the COLREG side off it: keep the start.
-        return ProgramResult(x0, initial_cost, initial_cost, False, 1, solver, clearance(x0, p))
     if success and feasible:
         return ProgramResult(rates, float(cost), initial_cost, True, 0, solver, d_min)
     # "No worse" up to rounding: the solver may hand back its start, recomputed a ulp dearer.
