@@ -261,7 +261,19 @@ def test_episode_that_raises_becomes_an_error_row():
 
 
 @pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="SIGALRM is POSIX")
-def test_episode_over_its_wall_limit_becomes_an_error_row():
+def test_episode_over_its_wall_limit_becomes_an_error_row(monkeypatch):
+    # A real dense PGOA episode (seconds) under a 0.3 s limit. A machine fast enough to finish
+    # it first waits for the alarm, so the test hangs on the event, not on the machine's speed.
+    from pgoa_drake.experiments import simulation
+
+    real = simulation.run_episode
+
+    def real_then_wait(scenario):
+        episode = real(scenario)
+        signal.pause()
+        return episode
+
+    monkeypatch.setattr(simulation, "run_episode", real_then_wait)
     job, = bench.make_jobs(["dense"], ["pgoa"], [1], SCENARIOS, wall_limit_s=0.3)
     row = bench.run_job(job)                       # in this (main) thread: SIGALRM applies
     assert row["outcome"] == "error"
