@@ -208,7 +208,7 @@ def crossed_astern(auv_xy: np.ndarray, vessel_poses: np.ndarray) -> bool:
     """Rule 15's side with a vessel crossing from starboard ("avoid crossing ahead of the
     other vessel"): whether the AUV at `auv_xy` (N, 2), first crossing the vessel's centre
     line (the line along its heading through its centre; `vessel_poses` (N, 3): x, y,
-    heading) after the first sample, crossed it abaft the vessel's beam, i.e. across its wake
+    heading) from the first sample on, crossed it abaft the vessel's beam, i.e. across its wake
     and not its bow. True if it never crossed: it never crossed ahead either. Where the two
     meet does not matter (a CPA still forward of the beam, with the AUV turned away and the
     vessel passing ahead, is astern once the AUV crosses behind)."""
