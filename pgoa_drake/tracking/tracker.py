@@ -307,6 +307,12 @@ def innovation(x: np.ndarray, P: np.ndarray, z: np.ndarray, r) -> tuple[np.ndarr
     return np.asarray(z, float) - x[..., :2], P[..., :2, :2] + r2 * _EYE2
 
 
+def _mahalanobis2(y: np.ndarray, a, b, c) -> np.ndarray:
+    """y^T S^-1 y for innovations `y` (..., 2) and the 2 x 2 covariance S = [[a, b], [b, c]],
+    in closed form (any broadcast shape)."""
+    return (c * y[..., 0] ** 2 - 2.0 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / (a * c - b * b)
+
+
 def update(x: np.ndarray, P: np.ndarray, z: np.ndarray, r) -> tuple[np.ndarray, np.ndarray]:
     """Kalman update with a position measurement `z` of standard deviation `r` [m] (Joseph
     form), of one track (x (4,), P (4, 4), z (2,), r) or of many at once (x (T, 4),
@@ -343,8 +349,7 @@ def _anchored(tr: Track, x: np.ndarray, P: np.ndarray, d: Detection, config: Tra
         return None
     z = d.ends[e] + anchor
     y, S = innovation(x, P, z, config.measurement_std)
-    a, b, c = S[0, 0], S[0, 1], S[1, 1]       # y^T S^-1 y in closed form, as the gating's
-    if (c * y[0] * y[0] - 2.0 * b * y[0] * y[1] + a * y[1] * y[1]) / (a * c - b * b) > config.gate:
+    if _mahalanobis2(y, S[0, 0], S[0, 1], S[1, 1]) > config.gate:
         return None
     return z, e
 
@@ -449,7 +454,7 @@ def step(state: TrackerState, found: list[Detection], t: float, config: TrackerC
         # S = P_pp + r^2 I for every track and detection at once, inverted in closed form (2 x 2).
         y = centres[None, :, :] - X[:, None, :2]                            # (T, J, 2)
         a, b, c = P_all[:, 0, 0, None] + r2, P_all[:, 0, 1, None], P_all[:, 1, 1, None] + r2
-        m2 = (c * y[..., 0] ** 2 - 2.0 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / (a * c - b * b)
+        m2 = _mahalanobis2(y, a, b, c)
         near = (m2 <= config.gate) | (np.hypot(y[..., 0], y[..., 1]) <= config.gate_min_m)
         pairs = [(float(m2[i, j]), int(i), int(j)) for i, j in zip(*np.nonzero(near))]
     pairs.sort()
