@@ -5,7 +5,7 @@ included when registered) and prints, per planner, the replan time p50 / p99 / m
 ``plan()`` call, as ``planner_diagnostics.plan_ms`` records it), the number of replans, the
 outcome, the path length against the oracle, the minimum clearance and the episode's wall
 time.
-Run: python benchmarks/bench_planners.py [scenario.yaml] [--seed N]
+Run: python benchmarks/bench_planners.py [scenario.yaml] [--seed N] [--planners dwa,pso]
 """
 
 from __future__ import annotations
@@ -26,9 +26,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenario", nargs="?", default=str(DEFAULT))
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--planners", default=",".join(PLANNERS),
+                    help="comma-separated planners to run (default: every registered one)")
     args = ap.parse_args()
+    names = [n for n in args.planners.split(",") if n]
+    unknown = sorted(set(names) - set(PLANNERS))
+    if unknown:
+        ap.error(f"unknown planner(s) {', '.join(unknown)}; known: {', '.join(PLANNERS)}")
     rows = []
-    for name in PLANNERS:
+    for name in names:
         ep = run_episode(load_scenario(args.scenario, seed=args.seed, planner=name))
         diag = log_view(PlannerDiagnostics, ep.log, "planner_diagnostics")
         ms = metrics.replan_times_ms(diag.replans, diag.plan_ms)
