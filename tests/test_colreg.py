@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pgoa_drake.planners.pgoa.colreg import Encounter, encounter_of, give_way_point, past, way_crosses_ahead
+from pgoa_drake.planners.pgoa.colreg import Encounter, encounter_of, give_way_point, past
 from pgoa_drake.planners.pgoa.modes import Mode, next_mode
 
 POSE = np.array([0.0, 0.0, math.pi / 2])    # at the origin heading north
@@ -53,25 +53,6 @@ def test_past_by_hand():
     assert past(np.array([-40.0, -5.0, 0.0]), at, v, Encounter.CROSSING_STARBOARD)
     # The situations the rules give no side for are never held.
     assert past(np.array([-40.0, 30.0, 0.0]), at, v, Encounter.CROSSING_PORT)
-
-
-def test_way_crosses_ahead_by_hand():
-    # A vessel heading west (-x) at 2 m/s along y = 100; the AUV at the origin going north at
-    # 2 m/s to (0, 400) reaches that line at t = 50 s, when the vessel has come 100 m west. A
-    # vessel that starts at x = 110 is then at x = 10, and the AUV crosses 10 m ahead of it;
-    # one that starts at x = 90 is at x = -10, and the AUV crosses 10 m astern.
-    west = np.array([-2.0, 0.0])
-    assert way_crosses_ahead([0.0, 0.0], [0.0, 400.0], 2.0, [110.0, 100.0], west)
-    assert not way_crosses_ahead([0.0, 0.0], [0.0, 400.0], 2.0, [90.0, 100.0], west)
-    # The same way ends before the line (at y = 80; the line is reached at y = 100).
-    assert not way_crosses_ahead([0.0, 0.0], [0.0, 80.0], 2.0, [110.0, 100.0], west)
-    # Going away from the line (south), or a vessel that does not move: never.
-    assert not way_crosses_ahead([0.0, 0.0], [0.0, -400.0], 2.0, [110.0, 100.0], west)
-    assert not way_crosses_ahead([0.0, 0.0], [0.0, 400.0], 2.0, [110.0, 100.0], [0.0, 0.0])
-    # At 3.5 m/s the line is reached at 100 / 3.5 = 28.6 s, the vessel 57.1 m further west:
-    # one that starts at x = 60 is crossed 2.9 m ahead, one at x = 55 2.1 m astern.
-    assert way_crosses_ahead([0.0, 0.0], [0.0, 400.0], 3.5, [60.0, 100.0], west)
-    assert not way_crosses_ahead([0.0, 0.0], [0.0, 400.0], 3.5, [55.0, 100.0], west)
 
 
 def test_a_give_way_point_takes_the_give_way_mode_before_anything_else():

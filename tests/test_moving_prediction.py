@@ -235,60 +235,17 @@ def test_a_vessel_crossing_from_starboard_is_given_way_until_the_auv_is_across_i
         planner = PgoaPlanner(PgoaPlannerConfig(colreg=True, **config), scenario)
         return planner.plan(0.0, pose, perception, target, memory or planner.initial_memory(), tracks=tracks)
 
-    def held_as(result):
-        return [(h.track_id, h.encounter) for h in result.memory.situations]
-
     first = plan((570.0, 470.0))
-    assert first.mode == Mode.GIVE_WAY and held_as(first) == [(3, Encounter.CROSSING_STARBOARD)]
+    assert first.mode == Mode.GIVE_WAY and first.memory.situations == ((3, Encounter.CROSSING_STARBOARD),)
     ahead_to_port = (570.0, 530.0)
     held = plan(ahead_to_port, first.memory)
-    assert held.mode == Mode.GIVE_WAY and held_as(held) == held_as(first)
+    assert held.mode == Mode.GIVE_WAY and held.memory.situations == first.memory.situations
     assert plan(ahead_to_port).mode != Mode.GIVE_WAY                            # judged anew: no side
     unheld = plan((570.0, 470.0), colreg_hold_situation=False)
     assert unheld.memory.situations == () and plan(ahead_to_port, unheld.memory, colreg_hold_situation=False).mode \
         != Mode.GIVE_WAY
     across = plan((470.0, 530.0), first.memory)                                # the AUV east of its track
     assert across.memory.situations == () and across.mode != Mode.GIVE_WAY
-
-
-def test_a_vessel_crossing_from_starboard_is_given_way_after_its_track_is_lost():
-    # The crossing scene given way at t = 0 (the hull heading north at 2 m/s). At t = 10 s
-    # its track is lost; it would be at (566, 490). The way to a target at (900, 800) reaches
-    # its line (x = 566) 82.5 m on, 23.6 s later at 3.5 m/s, 12.4 m ahead of it: so it is
-    # still given way, astern of where it would be (566, 490 - 15 - 25 - 20 = 430).
-    # colreg_hold_bow_line off, the lost track's situation ends. A track seen again within
-    # its extent plus D_s of there takes the situation over.
-    from pgoa_drake.perception.perception import perceive
-    from pgoa_drake.planners.pgoa.colreg import Encounter
-    from pgoa_drake.planners.pgoa.planner import PgoaPlanner, PgoaPlannerConfig
-    from pgoa_drake.sensing import sonar
-    from pgoa_drake.world.obstacles import World
-
-    scenario, pose, perception, tracks = _vessel_scene()
-    empty = perceive(sonar.scan(World([]), pose, scenario.sonar, sonar.beam_offsets(scenario.sonar)),
-                     pose[:3], scenario.sonar, scenario.perception)
-    later, target = 10.0, np.array([900.0, 800.0])
-    for hold in (True, False):
-        planner = PgoaPlanner(PgoaPlannerConfig(colreg=True, colreg_hold_bow_line=hold), scenario)
-        first = planner.plan(0.0, pose, perception, np.array([900.0, 500.0]), planner.initial_memory(),
-                             tracks=tracks)
-        assert first.mode == Mode.GIVE_WAY
-        lost = planner.plan(later, pose, empty, target, first.memory, tracks=tk.TrackerState((), 4, later))
-        if not hold:
-            assert lost.memory.situations == () and lost.mode != Mode.GIVE_WAY
-            continue
-        (h,) = lost.memory.situations
-        assert (h.track_id, h.encounter, h.since) == (3, Encounter.CROSSING_STARBOARD, 0.0)
-        np.testing.assert_allclose(h.position_at(later), [566.0, 490.0])
-        assert lost.mode == Mode.GIVE_WAY
-        np.testing.assert_allclose(lost.memory.cache.solve_goal, [566.0, 430.0])
-        again = dc.replace(tracks.tracks[0], id=7, x=frozen(np.array([560.0, 495.0, 0.0, 2.0])))
-        seen = planner.plan(later, pose, perception, target, lost.memory, tracks=tk.TrackerState((again,), 8, later))
-        assert [(s.track_id, s.encounter, s.since) for s in seen.memory.situations] == \
-            [(7, Encounter.CROSSING_STARBOARD, 0.0)]
-        # Beyond colreg_remember_s from the situation's start, the lost vessel is let go.
-        assert planner.plan(301.0, pose, empty, target, first.memory,
-                            tracks=tk.TrackerState((), 4, 301.0)).memory.situations == ()
 
 
 def test_dwa_keeps_its_arcs_from_a_tracked_vessel_where_it_will_be():

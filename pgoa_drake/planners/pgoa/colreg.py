@@ -7,8 +7,7 @@ its way, and avoids crossing ahead of it (Rule 15), so it passes astern; the ove
 vessel keeps clear (Rule 13). :func:`encounter_of` tells the situation from the tracked
 vessel's bearing and course, and :func:`past` when it ends; :func:`give_way_point` is the
 guidance point that passes on the rule's side: to starboard of a vessel met head-on,
-astern of one crossing from starboard, and :func:`way_crosses_ahead` tells a way that
-would cross ahead of one. A vessel crossing from port, or one the AUV
+astern of one crossing from starboard. A vessel crossing from port, or one the AUV
 overtakes, gets no point: the ordinary avoidance handles it. Pure numpy; no Drake.
 """
 
@@ -106,31 +105,6 @@ def past(pose, position, velocity, encounter: Encounter) -> bool:
     if encounter == Encounter.CROSSING_STARBOARD:
         return float(v[0] * rel[1] - v[1] * rel[0]) < 0.0
     return True
-
-
-def way_crosses_ahead(position, goal, speed: float, vessel_position, vessel_velocity) -> bool:
-    """Rule 15 ("avoid crossing ahead of the other vessel") for the straight way from
-    `position` to `goal` flown at `speed` [m/s]: whether it crosses the centre line (the line
-    along its course through its centre) of a vessel at `vessel_position` moving at the
-    constant `vessel_velocity` [m/s] forward of the vessel's centre, before `goal` is reached.
-    In the vessel's frame the AUV moves at w = speed * (the way's direction) - velocity, and
-    it crosses the line at tau = -lateral / w_lateral, if 0 <= tau <= |goal - position| / speed."""
-    v = np.asarray(vessel_velocity, float)
-    vessel_speed = float(np.hypot(*v))
-    p, g = np.asarray(position, float)[:2], np.asarray(goal, float)[:2]
-    way = g - p
-    length = float(np.hypot(*way))
-    if vessel_speed <= 0.0 or length <= 0.0 or speed <= 0.0:
-        return False
-    along_unit = v / vessel_speed
-    normal = np.array([-along_unit[1], along_unit[0]])
-    rel = p - np.asarray(vessel_position, float)[:2]
-    w = speed * way / length - v
-    lateral, w_lateral = float(rel @ normal), float(w @ normal)
-    if w_lateral == 0.0 or lateral * w_lateral > 0.0:   # parallel to the line, or moving off it
-        return False
-    tau = -lateral / w_lateral
-    return tau <= length / speed and float(rel @ along_unit) + tau * float(w @ along_unit) > 0.0
 
 
 def give_way_point(pose, position, velocity, encounter: Encounter, offset: float) -> np.ndarray | None:

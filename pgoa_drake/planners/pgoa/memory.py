@@ -15,10 +15,9 @@ import math
 
 import numpy as np
 
-from pgoa_drake.immutable import Immutable, frozen
+from pgoa_drake.immutable import Immutable
 from pgoa_drake.tracking.obstacle_memory import ObstacleMemory, TrackMemory
 from pgoa_drake.planners.base import EnvironmentType
-from pgoa_drake.planners.pgoa.colreg import Encounter
 from pgoa_drake.planners.pgoa.modes import Mode
 from pgoa_drake.planners.route_over_memory import RouteMap
 
@@ -101,37 +100,6 @@ class SolveCache(Immutable):
 
 
 @dc.dataclass(frozen=True, eq=False)
-class HeldSituation(Immutable):
-    """A vessel in a COLREG situation held until it is past (``colreg_hold_situation``), as
-    its track was last seen; after the track is lost, where it would be at its last velocity
-    (``colreg_remember_s``)."""
-
-    track_id: int
-    encounter: Encounter
-    position: np.ndarray
-    """(2,) where it was at `t` [m], read-only."""
-    velocity: np.ndarray
-    """(2,) its velocity then [m/s], read-only."""
-    extent: float
-    """Its extent [m]."""
-    t: float
-    """When its track was last seen [s]."""
-    since: float
-    """When the situation began [s]."""
-
-    @staticmethod
-    def of(track, encounter: Encounter, t: float, since: float | None = None) -> "HeldSituation":
-        """The situation `encounter` with `track` seen at `t`, begun at `since` (default `t`)."""
-        return HeldSituation(track.id, Encounter(encounter), frozen(np.array(track.position, float)),
-                             frozen(np.array(track.velocity, float)), float(track.extent), float(t),
-                             float(t if since is None else since))
-
-    def position_at(self, t: float) -> np.ndarray:
-        """Where it would be at time `t` [s], at its last velocity."""
-        return self.position + (t - self.t) * self.velocity
-
-
-@dc.dataclass(frozen=True, eq=False)
 class PgoaMemory(Immutable):
     """Everything PGOA carries from one replan to the next; replaced, never modified."""
 
@@ -148,7 +116,7 @@ class PgoaMemory(Immutable):
     """The nearest remembered return at the last replan [m]: a scan whose nearest return is
     inside l_d when this was not is urgent (the emergency reaction)."""
     situations: tuple = ()
-    """The :class:`HeldSituation` of each vessel in a COLREG situation held until it is past
+    """(track id, Encounter) of the vessels in a COLREG situation held until each is past
     (``colreg_hold_situation``; :meth:`PgoaPlanner._situations`)."""
     heading_at_plan: tuple = ()
     """(t [s], psi [rad]) at the last replan (empty before the first): the turn rate flown

@@ -125,9 +125,8 @@ class Observation:
     crossing from starboard and predicted near the way, or of a track in doubt ahead on the
     way (Rule 14(c), ``colreg_in_doubt``); None otherwise."""
     situations: tuple = ()
-    """With ``colreg`` and ``colreg_hold_situation``: the
-    :class:`~pgoa_drake.planners.pgoa.memory.HeldSituation` of each vessel in a situation the
-    rules give a side for, held until it is past; carried in the memory."""
+    """With ``colreg`` and ``colreg_hold_situation``: (track id, Encounter) of the vessels in
+    a situation the rules give a side for, held until each is past; carried in the memory."""
     head_on_at_cruise: bool = False
     """With ``colreg`` and ``head_on_at_cruise``: the give-way point is a vessel's met head-on
     whose course is known, and no static return is within D_s + ``safety_margin``. Sets the

@@ -34,7 +34,7 @@ from pgoa_drake.planners.common import PlannerContext, TrackOptions, predicted_d
 from pgoa_drake.tracking import tracker
 from pgoa_drake.planners.pgoa import colreg, modes, prediction, program, rules
 from pgoa_drake.planners.pgoa.colreg import HEAD_ON_DEG as COLREG_HEAD_ON_DEG
-from pgoa_drake.planners.pgoa.memory import HeldSituation, Holds, PgoaMemory, Progress, SolveCache, TrapState
+from pgoa_drake.planners.pgoa.memory import Holds, PgoaMemory, Progress, SolveCache, TrapState
 from pgoa_drake.planners.pgoa.modes import (TRAP_MODES, TRAP_STRATEGIES,
                                             Mode, Observation, next_mode, starts_backtrack, trap_mode)
 from pgoa_drake.planners.pgoa.prediction import CostWeights, HeldCourse, costs_and_clearances, rates_towards, rollout
@@ -211,20 +211,6 @@ class PgoaPlannerConfig(TrackOptions):
     crossing from starboard, that vessel draws ahead to port and would be judged crossing
     from port, with no side, at the next replan, and the mode flipped between GIVE_WAY and
     the ordinary avoidance. False: the situation is judged anew at every replan."""
-    colreg_hold_bow_line: bool = True
-    """With ``colreg`` and ``colreg_hold_situation``: a vessel held as crossing from starboard
-    is given way, astern of it, whenever the straight way to the target at the cruise speed
-    would cross its centre line ahead of it (:func:`colreg.way_crosses_ahead`; Rule 15, "avoid
-    crossing ahead"), not only while it is predicted near the way; and when its track is
-    lost, it is remembered where it would be at its last velocity, and given way so, until
-    it is past or a track is seen within its extent plus D_s of there (which takes the
-    situation over). Both for ``colreg_remember_s`` from the situation's start. The
-    forward-looking sonar loses a vessel as soon as the AUV turns away from it: on tuning
-    seeds 1-30 the AUV then crossed the lines of 4 of 33 such vessels 93-148 m ahead of
-    them, 60-190 s after the CPA, 75-138 m off (crossing 15, traffic 16 and 22, traced).
-    False: a vessel is given way only while it is tracked and near the way (the code before)."""
-    colreg_remember_s: float = 300.0
-    """How long from its start a situation is held by ``colreg_hold_bow_line`` [s]."""
     colreg_in_doubt: bool = True
     """With ``colreg``, Rule 14(c) ("in any doubt ... she shall assume that it does exist"):
     a track not yet MOVING that could be a vessel (``colreg_doubt_updates``,
@@ -311,7 +297,6 @@ class PgoaPlannerConfig(TrackOptions):
         "current_model": lim.OneOf(CURRENT_MODELS), "passage_band": lim.Flag(),
         "colreg": lim.Flag(), "colreg_head_on_deg": lim.HALF_TURN, "colreg_offset": lim.MARGIN,
         "colreg_course_std": lim.positive(10.0), "colreg_hold_situation": lim.Flag(), "colreg_in_doubt": lim.Flag(),
-        "colreg_hold_bow_line": lim.Flag(), "colreg_remember_s": lim.HOLD,
         "colreg_doubt_updates": lim.count(0, 1000), "colreg_doubt_extent": lim.DISTANCE, "head_on_at_cruise": lim.Flag(),
         "overtake_at_cruise": lim.Flag(), "same_way_bearing_deg": lim.Range(0.0, 180.0, "deg"),
         "arc_min_rate_fraction": lim.FRACTION, "turn_lag_s": lim.Maybe(lim.at_least(0.0, 600.0, "s"))}
@@ -505,73 +490,39 @@ class PgoaPlanner:
         return np.array([*scene.pos, scene.pose[2] + scene.target_bearing])
 
     def _situations(self, scene: Scene, close: np.ndarray, held: tuple) -> tuple:
-        """With ``colreg`` and ``colreg_hold_situation``: the :class:`HeldSituation` of each
-        MOVING track in a situation the rules give a side for (head-on, crossing from
-        starboard): those `held` from earlier replans, and those that close vessels whose
-        course is known are in now, each until its vessel is past (:func:`colreg.past`); with
-        ``colreg_hold_bow_line``, also the vessels crossing from starboard whose track is lost
-        (where they would be), for ``colreg_remember_s``; () otherwise."""
-        c, t = self.config, scene.t
+        """With ``colreg`` and ``colreg_hold_situation``: (track id, Encounter) of each MOVING
+        track in a situation the rules give a side for (head-on, crossing from starboard):
+        those `held` from earlier replans, and those that close vessels whose course is known
+        are in now, each until its vessel is past (:func:`colreg.past`); () otherwise."""
+        c = self.config
         if not (c.colreg and c.colreg_hold_situation):
             return ()
-        before = {h.track_id: h for h in held}
-        tracked = {tr.id for tr in scene.tracks}
-        lost = [h for h in held if h.track_id not in tracked and h.encounter == colreg.Encounter.CROSSING_STARBOARD
-                and t - h.since <= c.colreg_remember_s] if c.colreg_hold_bow_line else []
-        way, out = self._way(scene), []
+        before, way, out = dict(held), self._way(scene), []
         for tr, near in zip(scene.tracks, close):
-            h = before.get(tr.id) or self._seen_again(t, tr, lost)
-            if h is not None and h.track_id != tr.id:
-                lost.remove(h)
-            kind = None if h is None else h.encounter
+            kind = before.get(tr.id)
             if kind is None and near and self._course_known(tr):
                 kind = colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg)
             if kind in colreg.GIVE_WAY_SITUATIONS and not colreg.past(scene.pose, tr.position, tr.velocity, kind):
-                out.append(HeldSituation.of(tr, kind, t, None if h is None else h.since))
-        out += [h for h in lost if not colreg.past(scene.pose, h.position_at(t), h.velocity, h.encounter)]
+                out.append((tr.id, kind))
         return tuple(out)
-
-    def _seen_again(self, t: float, track, lost: list) -> HeldSituation | None:
-        """The nearest of the `lost` vessels within its extent plus D_s of `track`, if any."""
-        best, best_d = None, math.inf
-        for h in lost:
-            d = float(np.hypot(*(track.position - h.position_at(t))))
-            if d <= h.extent + self.auv.safety_distance and d < best_d:
-                best, best_d = h, d
-        return best
 
     def _give_way_target(self, scene: Scene, close: np.ndarray, held: tuple = ()) -> tuple[np.ndarray | None, bool]:
         """With ``colreg``: the COLREG side's point of the nearest close vessel met head-on or
         crossing from starboard (:mod:`pgoa_drake.planners.pgoa.colreg`; in the situation
-        `held` for its track, if any: :meth:`_situations`), of the nearest vessel held as
-        crossing from starboard whose bow the way to the target would cross
-        (``colreg_hold_bow_line``), or of the nearest track in doubt ahead on the way, met as
-        head-on (``colreg_in_doubt``); and whether that vessel is met head-on with its course
-        known. (None, False) without one."""
+        `held` for its track, if any: :meth:`_situations`), or of the nearest track in doubt
+        ahead on the way, met as head-on (``colreg_in_doubt``); and whether that vessel is met
+        head-on with its course known. (None, False) without one."""
         c = self.config
         if not c.colreg:
             return None, False
         offset = self.auv.safety_distance + c.colreg_offset
-        way, situation = self._way(scene), {h.track_id: h.encounter for h in held}
-        candidates = []   # (position, velocity, extent, Encounter, course known)
-        near_ids = set()
+        way, situation = self._way(scene), dict(held)
+        candidates = []
         for tr in (tr for tr, near in zip(scene.tracks, close) if near):
-            near_ids.add(tr.id)
             if tr.id in situation:
-                candidates.append((tr.position, tr.velocity, tr.extent, situation[tr.id], True))
+                candidates.append((tr, situation[tr.id], True))
             elif self._course_known(tr):
-                candidates.append((tr.position, tr.velocity, tr.extent,
-                                   colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg), True))
-        if c.colreg_hold_bow_line:
-            tracks = {tr.id: tr for tr in scene.tracks}
-            for h in held:
-                if h.track_id in near_ids or h.encounter != colreg.Encounter.CROSSING_STARBOARD \
-                        or scene.t - h.since > c.colreg_remember_s:
-                    continue
-                tr = tracks.get(h.track_id)
-                position, velocity = (h.position_at(scene.t), h.velocity) if tr is None else (tr.position, tr.velocity)
-                if colreg.way_crosses_ahead(scene.pos, scene.target, self.auv.cruise_speed, position, velocity):
-                    candidates.append((position, velocity, h.extent, h.encounter, True))
+                candidates.append((tr, colreg.encounter_of(way, tr.position, tr.velocity, c.colreg_head_on_deg), True))
         if scene.in_doubt:
             reach = min(scene.distance, self.auv.cruise_speed * c.step_s * c.horizon_steps)
             end = scene.pos + reach * rules.unit(way[2])
@@ -580,11 +531,11 @@ class PgoaPlanner:
                 on_way = rules.segment_clearance(tr.position[None], scene.pos, end) < \
                     tr.extent + self.auv.safety_distance + c.safety_margin
                 if ahead and on_way:
-                    candidates.append((tr.position, tr.velocity, tr.extent, colreg.Encounter.HEAD_ON, False))
+                    candidates.append((tr, colreg.Encounter.HEAD_ON, False))
         best = None
-        for position, velocity, extent, kind, known in candidates:
-            point = colreg.give_way_point(way, position, velocity, kind, extent + offset)
-            d = float(np.hypot(*(position - scene.pos)))
+        for tr, kind, known in candidates:
+            point = colreg.give_way_point(way, tr.position, tr.velocity, kind, tr.extent + offset)
+            d = float(np.hypot(*(tr.position - scene.pos)))
             if point is not None and (best is None or d < best[0]):
                 best = (d, point, known and kind == colreg.Encounter.HEAD_ON)
         return (None, False) if best is None else best[1:]
