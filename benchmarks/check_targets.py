@@ -26,7 +26,7 @@ from pgoa_drake.config import AuvConfig
 
 D_S = AuvConfig().safety_distance
 """D_s of the default vehicle [m], which every shipped scenario and family uses."""
-TRAP_FAMILIES = ("u_trap", "c_trap", "spiral", "long_wall", "gap_barrier", "cluttered", "narrow_gaps")
+TRAP_FAMILIES = ("u_trap", "c_trap", "spiral", "long_wall", "gap_barrier", "edge_wall", "cluttered", "narrow_gaps")
 TARGETS = {
     "reached": 0.99,               # share reached over every kind
     "clearance": D_S - 0.5,        # minimum clearance in every episode [m]

@@ -76,7 +76,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?", help="scenario YAML file (or --kind)")
     run.add_argument("--kind", metavar="KIND", help="a bench kind instead of a file: the episode "
                      "'pgoa bench' runs for it at --seed (default 1): simple, dense, vortex, or a generated "
-                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, cluttered, narrow_gaps, and the vessel "
+                     "family (u_trap, c_trap, spiral, long_wall, gap_barrier, edge_wall, cluttered, narrow_gaps, and the vessel "
                      "encounters vessel_head_on, vessel_crossing, vessel_overtaking, vessel_overtaken, vessel_traffic)")
     run.add_argument("--planner", help="planner name, overriding the scenario's")
     run.add_argument("--seed", type=int, help="seed for random obstacles and sonar noise")
@@ -97,7 +97,7 @@ def _parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run many episodes (kinds x planners x seeds) and summarise them")
     b.add_argument("--kinds", default="simple,dense,vortex",
                    help="comma list of simple, dense, vortex and the generated families u_trap, c_trap, "
-                   "spiral, long_wall, gap_barrier, cluttered, narrow_gaps, vessel_head_on, vessel_crossing, "
+                   "spiral, long_wall, gap_barrier, edge_wall, cluttered, narrow_gaps, vessel_head_on, vessel_crossing, "
                    "vessel_overtaking, vessel_overtaken, vessel_traffic")
     b.add_argument("--planners", default="pgoa,apf,pso,dwa", help="comma list of planner names")
     b.add_argument("--seeds", default="1-100", help="seeds, e.g. 1-100 or 1,3,5-7")

@@ -57,6 +57,14 @@ def test_the_families_are_what_they_say():
         for a, b in (walls[:2], walls[2:]):
             assert 55.0 - 1e-6 <= a.distance(b) <= 80.0 + 1e-6
         assert walls[0].distance(walls[2]) >= 139.0   # 150 m x cos(tilt) less a 10 m wall at least
+    edge = shapely.box(0.0, 0.0, 2000.0, 2000.0).exterior
+    for seed in (1, 2, 3, 4):    # a wall from within 100 m of an edge (or through it), across the route near it
+        s = generate("edge_wall", seed)
+        w = obstacle_polygon(s.obstacles[0])
+        near_end = -100.0 if not shapely.box(0.0, 0.0, 2000.0, 2000.0).contains(w) else w.distance(edge)
+        assert near_end <= families.EDGE_GAPS[1] + 1e-6 and w.length > 2 * 600.0
+        crossing = w.intersection(shapely.LineString([s.start.position, s.mission[0].position]))
+        assert not crossing.is_empty and crossing.distance(edge) <= families.EDGE_CROSSING[1] + 100.0
 
 
 def test_same_seed_same_map_other_seed_other_map():

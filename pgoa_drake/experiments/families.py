@@ -22,6 +22,11 @@ Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
   gaps of 90-160 m.
 - ``gap_barrier``: a barrier across the whole world with one gap of 90-160 m, 200-700 m off
   the straight line.
+- ``edge_wall``: a wall of 600-1500 m from near one edge of the world into it, up to 30 deg
+  off square, across the route, which crosses it 100-400 m from the edge. Between the
+  wall's end and the edge is a gap of -60-100 m: the wall through the edge, none to a passage too tight to turn into
+  (a D_s-clear way round the end needs 2 D_s + the 5 m geofence, and room to turn). The
+  nearer way round is that corner; the sure way out is round the wall's far end.
 - ``narrow_gaps``: two barriers across the whole world, 150-250 m apart, each with one gap
   of 55-80 m (between 2 D_s and 2 (D_s + safety_margin)): the first within 30 m of where
   the straight line crosses it, the second 100-250 m further towards the target's side, so
@@ -256,6 +261,45 @@ def gap_barrier(rng: np.random.Generator) -> Layout:
     walls = [_wall([orient(p) for p in w.points]) for w in walls]
     start, target = orient(start), orient(target)
     return Layout(walls, _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
+
+
+EDGE_GAPS = (-60.0, 100.0)
+"""The gap between an ``edge_wall``'s end and the world's edge [m]; below 0 the wall runs
+out through the edge."""
+EDGE_CROSSING = (100.0, 400.0)
+"""How far from the world's edge the straight line crosses an ``edge_wall`` [m]: nearer the
+closed end than the open one (the wall is at least 600 m long), so the end a route over an
+unknown map tries first is the dead end against the edge."""
+
+
+def edge_wall(rng: np.random.Generator) -> Layout:
+    # In the frame of the chosen edge: the edge along y = 0, the world at y > 0, the wall up
+    # from the edge at x = 0 (slightly bent), the start and the target on either side of it.
+    length = rng.uniform(600.0, 1500.0)
+    bend = rng.uniform(-0.1, 0.1) * length
+    tilt = math.radians(rng.uniform(-30.0, 30.0))
+    s = np.linspace(0.0, length, 9)
+    line = np.column_stack([bend * np.sin(s / length * math.pi), s]) @ _rot(tilt).T
+    line[:, 1] += rng.uniform(*EDGE_GAPS) + 0.5 * WALL_THICKNESS
+    cross = rng.uniform(*EDGE_CROSSING)
+    offsets = rng.uniform(300.0, 700.0, 2)
+    start = np.array([-offsets[0], cross + rng.uniform(-100.0, 100.0)])
+    target = np.array([offsets[1], cross + rng.uniform(-100.0, 100.0)])
+    start[1], target[1] = (max(80.0, y) for y in (start[1], target[1]))
+    # Which edge, where along it, and which side the start is on.
+    edge = int(rng.integers(4))
+    mirror = rng.uniform() < 0.5
+    at = rng.uniform(800.0, 1200.0)
+
+    def place(p):
+        p = np.asarray(p, float) * np.array([-1.0 if mirror else 1.0, 1.0])
+        x, y = at + p[..., 0], p[..., 1]
+        side = WORLD[2] - WORLD[0]
+        return np.stack([(x, y), (side - y, x), (side - x, side - y), (y, side - x)][edge], axis=-1)
+
+    wall = _wall(place(line))
+    start, target = place(start), place(target)
+    return Layout([wall], _xy(start), _heading_to(start, target), [Waypoint(list(_xy(target)))])
 
 
 NARROW_GAP_WIDTHS = (55.0, 80.0)
@@ -494,7 +538,7 @@ def head_on(obstacle: str, duration: float = 40.0) -> Scenario:
 
 FAMILIES: dict[str, Callable[[np.random.Generator], Layout]] = {
     "u_trap": u_trap, "c_trap": c_trap, "spiral": spiral, "long_wall": long_wall,
-    "gap_barrier": gap_barrier, "cluttered": cluttered, "narrow_gaps": narrow_gaps,
+    "gap_barrier": gap_barrier, "edge_wall": edge_wall, "cluttered": cluttered, "narrow_gaps": narrow_gaps,
     "vessel_head_on": vessel_head_on, "vessel_crossing": vessel_crossing, "vessel_overtaking": vessel_overtaking,
     "vessel_overtaken": vessel_overtaken, "vessel_traffic": vessel_traffic,
 }

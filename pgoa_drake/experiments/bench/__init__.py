@@ -21,7 +21,7 @@ pydrake objects. Start Dask workers with ``dask worker ADDRESS --lifetime 30m
 Seeds: for ``simple`` and ``dense`` the seed regenerates the random obstacles and the
 sonar noise. For ``vortex`` it also perturbs the layout (:func:`vortex_variant`); seed 0
 is the paper's layout, every seed >= 1 (seed 1 included) is a perturbed variant. For a
-generated family (``u_trap``, ``c_trap``, ``spiral``, ``long_wall``, ``gap_barrier``, ``narrow_gaps``,
+generated family (``u_trap``, ``c_trap``, ``spiral``, ``long_wall``, ``gap_barrier``, ``edge_wall``, ``narrow_gaps``,
 ``cluttered``: :mod:`pgoa_drake.experiments.families`) the seed draws the whole map. Seeds
 1-100 are for tuning, 1001-1300 for reporting (docs/results.md).
 
