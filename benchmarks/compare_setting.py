@@ -2,6 +2,8 @@
 
     python benchmarks/compare_setting.py --kinds narrow_gaps,dense --seeds 1-20 \
         --set passage_band=false --workers 2 --out compare.csv
+    python benchmarks/compare_setting.py --kinds edge_wall --seeds 1-30 \
+        --set "route_edge_room=null;route_astern_deg=null" --out edge.csv    # two fields in one variant
     python benchmarks/compare_setting.py --kinds simple,dense,vortex --seeds 1-20 --current 0.5 \
         --set predict_current=true --out current.csv      # in the bench's random currents
     python benchmarks/compare_setting.py --kinds vortex --seeds 1-30 --set emergency_rank=widest \
@@ -10,7 +12,7 @@
         --set predict_current=true --out dwa_current.csv                        # another planner
 
 For each kind and seed, runs the episode ``pgoa bench`` runs, once as it is (unless
-``--without-default``) and once with each ``--set FIELD=VALUE`` (a field of the
+``--without-default``) and once with each ``--set FIELD=VALUE[;FIELD=VALUE...]`` (a field of the
 ``--planner``'s config, PGOA's by default; ``tracking.FIELD`` a TrackerConfig field of the scenarios that track, or
 ``guidance.FIELD`` a LosConfig field; the value is read as YAML), under the bench's
 ``--current``, ``--vehicle`` and ``--faults``, and writes one row per episode to --out
@@ -106,17 +108,20 @@ def main(argv=None) -> int:
     seeds = bench.parse_seeds(args.seeds)
     variants = [] if args.without_default else [("default", {})]
     for item in args.set:
-        key, sep, value = item.partition("=")
-        section, _, field = key.rpartition(".")
-        if not sep:
-            print(f"error: --set: expected FIELD=VALUE, got '{item}'", file=sys.stderr)
-            return 2
-        config = sections.get(section)
-        if config is None or field not in {f.name for f in dc.fields(config)}:
-            print(f"error: --set: {key}: not a {sections[''].__name__} field, nor tracking.FIELD of TrackerConfig "
-                  f"or guidance.FIELD of LosConfig", file=sys.stderr)
-            return 2
-        variants.append((item, {(section, field): yaml.safe_load(value)}))
+        overrides = {}
+        for part in item.split(";"):     # one variant may change several fields
+            key, sep, value = part.partition("=")
+            section, _, field = key.rpartition(".")
+            if not sep:
+                print(f"error: --set: expected FIELD=VALUE, got '{part}'", file=sys.stderr)
+                return 2
+            config = sections.get(section)
+            if config is None or field not in {f.name for f in dc.fields(config)}:
+                print(f"error: --set: {key}: not a {sections[''].__name__} field, nor tracking.FIELD of "
+                      f"TrackerConfig or guidance.FIELD of LosConfig", file=sys.stderr)
+                return 2
+            overrides[(section, field)] = yaml.safe_load(value)
+        variants.append((item, overrides))
     if not variants:
         print("error: --without-default: give at least one --set", file=sys.stderr)
         return 2

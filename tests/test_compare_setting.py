@@ -27,6 +27,8 @@ def test_bad_settings_and_faults_get_one_line_and_exit_2(tmp_path, capsys):
     common = ["--kinds", "simple", "--seeds", "1", "--out", str(out)]
     for extra, message in ((["--without-default"], "give at least one --set"),
                            (["--set", "no_such_field=1"], "not a PgoaPlannerConfig field"),
+                           (["--set", "emergency_rank=widest;no_such_field=1"], "no_such_field: not a"),
+                           (["--set", "emergency_rank=widest;colreg"], "expected FIELD=VALUE, got 'colreg'"),
                            (["--set", "emergency_rank=widest", "--faults", "sonar.bogus=1"], "no field 'bogus'"),
                            (["--planner", "dwa", "--set", "emergency_rank=widest"], "not a DwaPlannerConfig field"),
                            (["--planner", "nope", "--set", "x=1"], "unknown planner 'nope'")):
@@ -34,6 +36,18 @@ def test_bad_settings_and_faults_get_one_line_and_exit_2(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.startswith("error: ") and message in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_one_variant_may_change_several_fields(tmp_path):
+    out = tmp_path / "rows.csv"
+    assert compare_setting.main(["--kinds", "simple", "--seeds", "1", "--without-default", "--workers", "1",
+                                 "--set", "emergency_rank=widest;turn_lag_s=null", "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert [r["variant"] for r in rows] == ["emergency_rank=widest;turn_lag_s=null"]
+    from pgoa_drake.experiments import bench
+    job = bench.make_jobs(["simple"], ["pgoa"], [1], bench.scenarios_dir(None))[0]
+    planner = compare_setting._with_settings({("", "emergency_rank"): "widest", ("", "k_safety"): 3.0}, None, job).planner
+    assert planner.emergency_rank == "widest" and planner.k_safety == 3.0
 
 
 def test_another_planner_with_its_own_setting(tmp_path):
