@@ -91,3 +91,29 @@ def test_updating_blocks_exactly_the_cells_within_the_inflation():
     assert not m.blocked.any()                             # the old map is unchanged
     assert new.updated(p) is new                           # nothing new: no copy
     assert m.updated(np.array([[np.nan, np.nan]])) is m
+
+
+def test_the_edge_band_keeps_routes_off_the_bounds_and_closes_a_corner():
+    """A wall up from near the bottom edge to y = 640, whose lower end is 40 m off the edge:
+    without the band a route passes between it and the edge (the inflation leaves a 15 m
+    strip); with a 30 m band (the 5 m geofence and 25 m of room) it goes round the top."""
+    w = wall((1000, 640), (1000, 40))
+    start, goal = np.array([900.0, 200.0]), np.array([1100.0, 200.0])
+    plain = RouteMap.empty(BOUNDS, 10.0, D_S).updated(w)
+    assert plain.route(start, goal)[:, 1].min() < 40.0
+    banded = plain.with_edge(30.0)
+    route = banded.route(start, goal)
+    assert route[:, 1].max() >= 640.0 + D_S - 1e-9                        # round the wall's far end
+    assert route[1:-1, 1].min() >= 30.0                                   # cell centres out of the band
+    centres = banded.centre(np.argwhere(np.ones(banded.shape, bool))).reshape(*banded.shape, 2)
+    inward = np.minimum.reduce([centres[..., 0], 2000.0 - centres[..., 0], centres[..., 1], 2000.0 - centres[..., 1]])
+    assert np.array_equal(banded.blocked, plain.blocked | (inward < 30.0))
+    # The band is known ground, not an obstacle in the way: a straight way along it is
+    # not "blocked", and a start inside it is joined to the nearest free cell.
+    assert not banded.segment_blocked([100.0, 10.0], [800.0, 10.0])
+    edge_start = np.array([500.0, 8.0])
+    r = banded.route(edge_start, [500.0, 600.0])
+    assert r is not None and r[0] == pytest.approx(edge_start) and r[1][1] >= 30.0
+    # A return inside the band makes its cells BLOCKED, so they then count as in the way.
+    assert banded.updated(wall((400, 10), (400, 20))).segment_blocked([100.0, 10.0], [800.0, 10.0])
+    assert plain.with_edge(0.0) is plain and banded.edge_depth == 30.0

@@ -10,7 +10,9 @@ route that stays open or learns a blocked cell, and there are finitely many cell
 centre has come within ``inflation`` (D_s) of a sonar return, and costs ``margin_cost``
 times a free cell within a further ``margin`` (so routes keep to the middle of a passage
 and take a narrow one only when it saves that much); returns are never forgotten
-(obstacles do not move here). :meth:`RouteMap.route` is an 8-connected A* over the cells
+(obstacles do not move here). :meth:`RouteMap.with_edge` blocks a band along the world's
+bounds from the start: the operating area is known, not sensed, and a route that runs
+along the edge into a corner has to be able to turn round there. :meth:`RouteMap.route` is an 8-connected A* over the cells
 that are not blocked (python-tcod's libtcod A*, in C: under half a millisecond on a
 200 x 200 grid).
 :func:`farthest_visible` picks the farthest point of a route that the vehicle can reach in
@@ -65,11 +67,15 @@ class RouteMap(Immutable):
     margin_cost: int
     """The step cost of a margin cell, in free cells (>= 1)."""
     level: np.ndarray
-    """(nx, ny) int8, read-only: FREE, MARGIN or BLOCKED."""
+    """(nx, ny) int8, read-only: FREE, MARGIN, EDGE or BLOCKED."""
     _astar: object = dc.field(default=None, compare=False, repr=False)
     """The A* over this map's step costs, made on first use (the map never changes)."""
+    _edge_depth: float = 0.0
+    """See :attr:`edge_depth`."""
 
-    FREE, MARGIN, BLOCKED = 0, 1, 2
+    FREE, MARGIN, EDGE, BLOCKED = 0, 1, 2, 3
+    """EDGE: blocked for routes by the band along the bounds (:meth:`with_edge`), not by a
+    return; a return there makes the cell BLOCKED."""
 
     @staticmethod
     def empty(bounds, cell: float, inflation: float, margin: float = 0.0, margin_cost: int = 1) -> "RouteMap":
@@ -88,8 +94,28 @@ class RouteMap(Immutable):
 
     @property
     def blocked(self) -> np.ndarray:
-        """(nx, ny) bool: the cells within `inflation` of a return."""
-        return self.level == self.BLOCKED
+        """(nx, ny) bool: the cells no route enters (within `inflation` of a return, or in
+        the edge band)."""
+        return self.level >= self.EDGE
+
+    @property
+    def edge_depth(self) -> float:
+        """How far in from the bounds the edge band reaches [m] (0: none)."""
+        return self._edge_depth
+
+    def with_edge(self, depth: float) -> "RouteMap":
+        """This map with every cell whose centre is within `depth` [m] of the bounds at least
+        EDGE, and those within a further `margin` at least MARGIN (`depth` 0: self)."""
+        if not depth > 0.0:
+            return self
+        nx, ny = self.shape
+        xmin, ymin, xmax, ymax = self.bounds
+        x = xmin + (np.arange(nx) + 0.5) * self.cell
+        y = ymin + (np.arange(ny) + 0.5) * self.cell
+        inward = np.minimum(np.minimum(x - xmin, xmax - x)[:, None], np.minimum(y - ymin, ymax - y)[None, :])
+        band = np.where(inward < depth, self.EDGE, np.where(inward < depth + self.margin, self.MARGIN, self.FREE))
+        level = np.maximum(self.level, band.astype(np.int8))
+        return dc.replace(self, level=frozen(level), _astar=None, _edge_depth=max(float(depth), self._edge_depth))
 
     def centre(self, ij) -> np.ndarray:
         """World centres of cells `ij` (..., 2)."""
@@ -126,9 +152,9 @@ class RouteMap(Immutable):
         return dc.replace(self, level=frozen(level), _astar=None)
 
     def segment_blocked(self, start, end) -> bool:
-        """Whether the straight segment start-end passes through a blocked cell (sampled
-        every half cell; the cells of its two ends do not count, so that a start within the
-        inflation does not block every way out)."""
+        """Whether the straight segment start-end passes through a cell blocked by a return
+        (sampled every half cell; the edge band does not count, nor do the cells of its two
+        ends, so that a start within the inflation does not block every way out)."""
         a, b = np.asarray(start, float)[:2], np.asarray(end, float)[:2]
         n = max(2, int(math.ceil(np.hypot(*(b - a)) / (0.5 * self.cell))) + 1)
         ij = self.cell_of(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
@@ -138,12 +164,12 @@ class RouteMap(Immutable):
     def nearest_free(self, point, radius: float) -> np.ndarray | None:
         """The free cell nearest `point` within `radius` [m] (its own cell if free), or None."""
         ij = self.cell_of(point)
-        if self.level[ij[0], ij[1]] != self.BLOCKED:
+        if self.level[ij[0], ij[1]] < self.EDGE:
             return ij
         r = int(math.ceil(radius / self.cell))
         lo = np.maximum(ij - r, 0)
         hi = np.minimum(ij + r + 1, np.asarray(self.shape))
-        window = self.level[lo[0]:hi[0], lo[1]:hi[1]] == self.BLOCKED
+        window = self.level[lo[0]:hi[0], lo[1]:hi[1]] >= self.EDGE
         free = np.argwhere(~window)
         if not len(free):
             return None
@@ -157,16 +183,16 @@ class RouteMap(Immutable):
         points), as a (K, 2) polyline from `start` through cell centres to `goal`; None when
         no route exists. A start or goal in a blocked cell (e.g. the AUV within D_s of a
         wall) is joined to the nearest free cell within `snap_radius` (default 2 x
-        inflation + a cell)."""
+        inflation + a cell, plus the edge band's depth)."""
         start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
-        snap = 2.0 * self.inflation + self.cell if snap_radius is None else snap_radius
+        snap = 2.0 * self.inflation + self.cell + self.edge_depth if snap_radius is None else snap_radius
         a, b = self.nearest_free(start, snap), self.nearest_free(goal, snap)
         if a is None or b is None:
             return None
         if tuple(a) == tuple(b):
             return np.vstack([start, goal])
         if self._astar is None:
-            cost = np.array([1, self.margin_cost, 0], np.int8)[self.level]
+            cost = np.array([1, self.margin_cost, 0, 0], np.int8)[self.level]
             object.__setattr__(self, "_astar", tcod.path.AStar(cost, diagonal=DIAGONAL_COST))
         cells = self._astar.get_path(int(a[0]), int(a[1]), int(b[0]), int(b[1]))
         if not cells:
