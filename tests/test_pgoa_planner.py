@@ -355,6 +355,31 @@ def test_route_behind_turns_to_the_side_with_room(y, side):
     assert rules.bearing_of(goal, scene.pose) == pytest.approx(side * 0.5 * SCENARIO.sonar.fov)
 
 
+@pytest.mark.parametrize("target_y", [25.0, 5.0, -15.0])
+def test_a_route_astern_turns_to_the_roomier_side(target_y):
+    """Heading east 55 m from the world's edge (x = 1000, its geofence points 20 m beyond),
+    a wall 90 m to the right, the route back west out of the fan. Both turning circles keep
+    D_s: the right one 40 m from the wall, the left one 50 m from the geofence. The route's
+    first grid step falls to the right, whichever side of dead astern the target is; with
+    `route_astern_deg` the turn is to the left, the roomier side, and without it (None) to
+    the right, towards the wall."""
+    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, -85.0)])
+    sides = {}
+    for astern in (30.0, None):
+        planner = make_planner(PgoaPlannerConfig(route_astern_deg=astern), SCENARIO)
+        mem = planner.initial_memory()
+        mem = dc.replace(mem, obstacles=mem.obstacles.updated(wall, 0.0), route_map=mem.route_map.updated(wall))
+        state = np.array([945.0, 5.0, 0.0, 2.0])
+        near = np.concatenate([planner._relevant_points(mem.obstacles, state[:2], 2.0), planner.ctx.fence(state[:2])])
+        left, right = pgoa_planner.prediction.turning_circle_clearances(state[:2], 0.0, 25.0, near)[0]
+        assert left == pytest.approx(50.0, abs=1.0) and right == pytest.approx(40.0, abs=1.0)
+        scene = planner.scene(0.0, state[:3], [500.0, target_y], near, EMPTY)
+        goal, _ = planner._route_point(scene, mem.route_map, scene.nearest)
+        sides[astern] = np.sign(rules.bearing_of(goal, scene.pose))
+        assert abs(rules.bearing_of(goal, scene.pose)) == pytest.approx(0.5 * SCENARIO.sonar.fov)
+    assert sides == {30.0: rules.LEFT, None: rules.RIGHT}
+
+
 @pytest.mark.parametrize("rank", pgoa_planner.EMERGENCY_RANKS)
 def test_the_rule_point_fallback_needs_a_turn_that_keeps_the_distance(monkeypatch, rank):
     """The guidance point lies 90 deg to the left, 100 m off; the straight line to it keeps

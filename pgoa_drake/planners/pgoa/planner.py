@@ -80,12 +80,24 @@ class PgoaPlannerConfig(TrackOptions):
     and the route's guidance point is first looked for keeping D_s + route_margin [m]."""
     route_margin_cost: int = 3
     """Step cost of a margin cell, in free cells."""
+    route_edge_room: float | None = 50.0
+    """Beyond the paper: with a geofence (``world.geofence_inside``), the route map knows
+    the world's edge from the start and no route comes within geofence_inside +
+    route_edge_room of the bounds [m] (50 m, 2 R_turn of the default vehicle: one led along
+    a wall into the corner where it meets the edge can still turn round once the corner is
+    seen). None: the edge is only what the geofence adds within sonar range, as a return."""
     route_lookahead: float = 120.0
     """The route's guidance point lies at most this far along it [m]."""
     route_step: float = 5.0
     """The route is searched for its farthest visible point every this many metres [m]."""
     route_agreement_deg: float = 45.0
     """The rules' point counts as on the route within this of the route point's bearing [deg]."""
+    route_astern_deg: float | None = 30.0
+    """Beyond the paper: a route that leaves the sonar fan and heads within this of dead
+    astern (its first point 2 R_turn away) is turned to on the side whose turning circle
+    has more room, not on the side its first step falls (which flips as the heading swings
+    through it) [deg]. None: always the route's side (unless that side's circle cannot
+    keep the distance)."""
     safety_margin: float = 15.0
     """The safety cost (Eq 22) acts below D_s + safety_margin; nothing remembered that close
     means nothing is close [m]."""
@@ -278,8 +290,10 @@ class PgoaPlannerConfig(TrackOptions):
         "k_safety": lim.WEIGHT, "k_heading": lim.WEIGHT, "k_target": lim.WEIGHT, "k_area": lim.WEIGHT,
         "trap_strategy": lim.OneOf(TRAP_STRATEGIES), "route_cell": lim.at_least(0.5, 1000.0, "m"),
         "route_margin": lim.MARGIN, "route_margin_cost": lim.count(1, 1000),
+        "route_edge_room": lim.Maybe(lim.MARGIN),
         "route_lookahead": lim.positive(5000.0, "m"), "route_step": lim.at_least(0.5, 5000.0, "m"),
-        "route_agreement_deg": lim.HALF_TURN, "safety_margin": lim.MARGIN, "clear_margin": lim.MARGIN,
+        "route_agreement_deg": lim.HALF_TURN, "route_astern_deg": lim.Maybe(lim.HALF_TURN),
+        "safety_margin": lim.MARGIN, "clear_margin": lim.MARGIN,
         "clear_length": lim.MARGIN, "solve_cell": lim.at_least(0.1, 1000.0, "m"),
         "max_solve_points": lim.count(1, 10_000), "memory_horizon_s": lim.HOLD, "side_hold_s": lim.HOLD,
         "swap_side_hold_s": lim.HOLD, "edge_offset": lim.MARGIN, "gamma_c": lim.FRACTION,
@@ -392,8 +406,12 @@ class PgoaPlanner:
 
     def initial_memory(self) -> PgoaMemory:
         c = self.config
-        route_map = (RouteMap.empty(self.bounds, c.route_cell, self.auv.safety_distance, c.route_margin,
-                                    c.route_margin_cost) if c.trap_strategy == modes.ROUTE else None)
+        route_map = None
+        if c.trap_strategy == modes.ROUTE:
+            route_map = RouteMap.empty(self.bounds, c.route_cell, self.auv.safety_distance, c.route_margin,
+                                       c.route_margin_cost)
+            if c.route_edge_room is not None and self.ctx.geofence_inside is not None:
+                route_map = route_map.with_edge(self.ctx.geofence_inside + c.route_edge_room)
         return PgoaMemory(ObstacleMemory(horizon_s=c.memory_horizon_s), TrackMemory(), route_map=route_map)
 
     @property
@@ -665,11 +683,17 @@ class PgoaPlanner:
         side = LEFT if len(ahead) and rules.bearing_of(ahead[0], scene.pose) >= 0.0 else RIGHT
         # A route that leaves the fan needs a hard turn: towards the route's side if that
         # side's turning circle keeps the distance, else towards the side with more room
-        # (in a pocket the route's side can be the one a turn cannot clear).
+        # (in a pocket the route's side can be the one a turn cannot clear). A route astern
+        # is on neither side: the roomier one.
         left, right = prediction.turning_circle_clearances(scene.pos, scene.pose[2], self.auv.min_turn_radius,
                                                            scene.near)[0]
         room = left if side == LEFT else right
-        if room < self._allowed_clearance(nearest) and max(left, right) > room:
+        # Where the route heads, from its first point a turn's diameter away (its first
+        # steps are 45-degree grid moves).
+        away = points[np.hypot(*(points - scene.pos).T) >= 2.0 * self.auv.min_turn_radius][:1]
+        astern = (c.route_astern_deg is not None and len(away) > 0 and abs(rules.bearing_of(away[0], scene.pose))
+                  >= math.pi - math.radians(c.route_astern_deg))
+        if (astern or room < self._allowed_clearance(nearest)) and max(left, right) > room:
             side = -side
         return rules.fan_edge_point(scene.pose, side, self.sonar.fov, self.perception_config.l_s), passage
 
