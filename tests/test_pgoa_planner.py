@@ -358,12 +358,12 @@ def test_route_behind_turns_to_the_side_with_room(y, side):
 @pytest.mark.parametrize("target_y", [25.0, 5.0, -15.0])
 def test_a_route_astern_turns_to_the_roomier_side(target_y):
     """Heading east 55 m from the world's edge (x = 1000, its geofence points 20 m beyond),
-    a wall 90 m to the right, the route back west out of the fan. Both turning circles keep
-    D_s: the right one 40 m from the wall, the left one 50 m from the geofence. The route's
-    first grid step falls to the right, whichever side of dead astern the target is; with
-    `route_astern_deg` the turn is to the left, the roomier side, and without it (None) to
-    the right, towards the wall."""
-    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, -85.0)])
+    a wall 85 m to the right, the route back west out of the fan. Both turning circles keep
+    D_s: the right one 35 m from the wall, inside D_s + safety_margin = 40 m, the left one
+    50 m from the geofence. The route's first grid step falls to the right, whichever side
+    of dead astern the target is; with `route_astern_deg` the turn is to the left, the side
+    clear of the band, and without it (None) to the right, towards the wall."""
+    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, -80.0)])
     sides = {}
     for astern in (30.0, None):
         planner = make_planner(PgoaPlannerConfig(route_astern_deg=astern), SCENARIO)
@@ -372,12 +372,28 @@ def test_a_route_astern_turns_to_the_roomier_side(target_y):
         state = np.array([945.0, 5.0, 0.0, 2.0])
         near = np.concatenate([planner._relevant_points(mem.obstacles, state[:2], 2.0), planner.ctx.fence(state[:2])])
         left, right = pgoa_planner.prediction.turning_circle_clearances(state[:2], 0.0, 25.0, near)[0]
-        assert left == pytest.approx(50.0, abs=1.0) and right == pytest.approx(40.0, abs=1.0)
+        assert left == pytest.approx(50.0, abs=1.0) and right == pytest.approx(35.0, abs=1.0)
         scene = planner.scene(0.0, state[:3], [500.0, target_y], near, EMPTY)
         goal, _ = planner._route_point(scene, mem.route_map, scene.nearest)
         sides[astern] = np.sign(rules.bearing_of(goal, scene.pose))
         assert abs(rules.bearing_of(goal, scene.pose)) == pytest.approx(0.5 * SCENARIO.sonar.fov)
     assert sides == {30.0: rules.LEFT, None: rules.RIGHT}
+
+
+def test_a_route_astern_between_two_open_circles_keeps_its_side():
+    """As above with the wall 200 m off: both circles are clear of the band (right 150 m,
+    left 50 m), so the route's side is kept. Taking the roomier one there flipped the side
+    every replan inside a vortex (tuning seed 2), as the rooms' order swapped with a few
+    degrees of heading."""
+    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, -200.0)])
+    planner = make_planner(PgoaPlannerConfig(route_astern_deg=30.0), SCENARIO)
+    mem = planner.initial_memory()
+    mem = dc.replace(mem, obstacles=mem.obstacles.updated(wall, 0.0), route_map=mem.route_map.updated(wall))
+    state = np.array([945.0, 5.0, 0.0, 2.0])
+    near = np.concatenate([planner._relevant_points(mem.obstacles, state[:2], 2.0), planner.ctx.fence(state[:2])])
+    scene = planner.scene(0.0, state[:3], [500.0, -15.0], near, EMPTY)
+    goal, _ = planner._route_point(scene, mem.route_map, scene.nearest)
+    assert rules.bearing_of(goal, scene.pose) == pytest.approx(-0.5 * SCENARIO.sonar.fov)
 
 
 @pytest.mark.parametrize("rank", pgoa_planner.EMERGENCY_RANKS)

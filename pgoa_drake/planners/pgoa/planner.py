@@ -94,9 +94,10 @@ class PgoaPlannerConfig(TrackOptions):
     """The rules' point counts as on the route within this of the route point's bearing [deg]."""
     route_astern_deg: float | None = 30.0
     """Beyond the paper: a route that leaves the sonar fan and heads within this of dead
-    astern (its first point 2 R_turn away) is turned to on the side whose turning circle
-    has more room, not on the side its first step falls (which flips as the heading swings
-    through it) [deg]. None: always the route's side (unless that side's circle cannot
+    astern (its first point 2 R_turn away) is turned to on the other side from its first
+    step (a 45-degree grid move that falls either way) when that side's turning circle
+    keeps D_s + safety_margin from every remembered return and the step's side does not
+    [deg]. None: always the route's side (unless that side's circle cannot
     keep the distance)."""
     safety_margin: float = 15.0
     """The safety cost (Eq 22) acts below D_s + safety_margin; nothing remembered that close
@@ -687,13 +688,16 @@ class PgoaPlanner:
         # is on neither side: the roomier one.
         left, right = prediction.turning_circle_clearances(scene.pos, scene.pose[2], self.auv.min_turn_radius,
                                                            scene.near)[0]
-        room = left if side == LEFT else right
+        room, other = (left, right) if side == LEFT else (right, left)
         # Where the route heads, from its first point a turn's diameter away (its first
-        # steps are 45-degree grid moves).
+        # steps are 45-degree grid moves). Astern, the other side is taken only when it
+        # is clear of the safety band and the route's side is not: between two open (or
+        # two close) circles the rooms' order flips with every few degrees of heading.
         away = points[np.hypot(*(points - scene.pos).T) >= 2.0 * self.auv.min_turn_radius][:1]
         astern = (c.route_astern_deg is not None and len(away) > 0 and abs(rules.bearing_of(away[0], scene.pose))
                   >= math.pi - math.radians(c.route_astern_deg))
-        if (astern or room < self._allowed_clearance(nearest)) and max(left, right) > room:
+        band = self.auv.safety_distance + c.safety_margin
+        if (room < self._allowed_clearance(nearest) and other > room) or (astern and room < band <= other):
             side = -side
         return rules.fan_edge_point(scene.pose, side, self.sonar.fov, self.perception_config.l_s), passage
 
