@@ -24,9 +24,10 @@ Families (the world is the paper's 2000 m x 2000 m; all walls are 10 m thick):
   the straight line.
 - ``edge_wall``: a wall of 600-1500 m from near one edge of the world into it, up to 30 deg
   off square, across the route, which crosses it 100-400 m from the edge. Between the
-  wall's end and the edge is a gap of -60-100 m: the wall through the edge, none to a passage too tight to turn into
-  (a D_s-clear way round the end needs 2 D_s + the 5 m geofence, and room to turn). The
-  nearer way round is that corner; the sure way out is round the wall's far end.
+  wall's end and the edge is a gap of -60 to 100 m: from a wall that runs out through the
+  edge, through none, to a tight passage (a way round the end that keeps D_s from the wall
+  and stays inside the 5 m geofence needs over 30 m, and room to turn). The nearer way
+  round is that corner; the sure way out is round the wall's far end.
 - ``narrow_gaps``: two barriers across the whole world, 150-250 m apart, each with one gap
   of 55-80 m (between 2 D_s and 2 (D_s + safety_margin)): the first within 30 m of where
   the straight line crosses it, the second 100-250 m further towards the target's side, so
