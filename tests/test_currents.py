@@ -122,8 +122,10 @@ def test_the_current_round_trips_through_yaml():
 def test_pgoa_keeps_the_safety_distance_in_the_vortex_centre_in_a_current():
     """The family the held-out current run found (vortex 1017, 1049: 19-20 m): a loop in the
     spiral's centre with the water pushing the AUV at the inner arm. On tuning seed 3 at
-    0.5 m/s the still-water prediction passes the arm at 17.1 m; carrying the predicted points
-    by the estimated current (the default) keeps D_s - 1 m."""
+    0.5 m/s the still-water prediction passed the arm at 17.1 m; carrying the predicted points
+    by the estimated current (the default) keeps D_s - 1 m. Since the astern side's test
+    (`route_astern_deg`) the loop no longer comes about on this seed (the still-water
+    prediction keeps 36 m), so the contrast is made on the route's side as before it."""
     from pgoa_drake.experiments import bench
 
     job = bench.make_jobs(["vortex"], ["pgoa"], [3], bench.scenarios_dir(None))[0]
@@ -132,7 +134,10 @@ def test_pgoa_keeps_the_safety_distance_in_the_vortex_centre_in_a_current():
     episode = run_episode(scenario)
     assert episode.outcome == "reached"
     assert episode.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
-    still_prediction = run_episode(dc.replace(scenario, planner=dc.replace(scenario.planner, predict_current=False)))
+    before = dc.replace(scenario, planner=dc.replace(scenario.planner, route_astern_deg=None))
+    predicted = run_episode(before)
+    assert predicted.metrics["min_clearance_m"] >= scenario.auv.safety_distance - 1.0
+    still_prediction = run_episode(dc.replace(before, planner=dc.replace(before.planner, predict_current=False)))
     assert still_prediction.metrics["min_clearance_m"] < scenario.auv.safety_distance - 1.0
     # Holding the planned course over ground, at the speed the water gives along it, keeps it too.
     held = run_episode(dc.replace(scenario, planner=dc.replace(scenario.planner, current_model="course")))
