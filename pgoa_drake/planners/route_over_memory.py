@@ -12,9 +12,9 @@ times a free cell within a further ``margin`` (so routes keep to the middle of a
 and take a narrow one only when it saves that much); returns are never forgotten
 (obstacles do not move here). :meth:`RouteMap.with_edge` blocks a band along the world's
 bounds from the start: the operating area is known, not sensed, and a route that runs
-along the edge into a corner has to be able to turn round there. :meth:`RouteMap.route` is an 8-connected A* over the cells
-that are not blocked (python-tcod's libtcod A*, in C: under half a millisecond on a
-200 x 200 grid).
+along the edge into a corner has to be able to turn round there. :meth:`RouteMap.route`
+is an 8-connected A* over the cells that are not blocked (python-tcod's libtcod A*, in C:
+under half a millisecond on a 200 x 200 grid).
 :func:`farthest_visible` picks the farthest point of a route that the vehicle can reach in
 a straight line keeping a clearance from the remembered returns: the guidance point that
 PGOA's predictive program (and the route planner) are given.

@@ -97,8 +97,8 @@ class PgoaPlannerConfig(TrackOptions):
     astern (its first point 2 R_turn away) is turned to on the other side from its first
     step (a 45-degree grid move that falls either way) when that side's turning circle
     keeps D_s + safety_margin from every remembered return and the step's side does not
-    [deg]. None: always the route's side (unless that side's circle cannot
-    keep the distance)."""
+    [deg]. None: always the route's side (unless that side's circle cannot keep the
+    distance)."""
     safety_margin: float = 15.0
     """The safety cost (Eq 22) acts below D_s + safety_margin; nothing remembered that close
     means nothing is close [m]."""
@@ -684,8 +684,7 @@ class PgoaPlanner:
         side = LEFT if len(ahead) and rules.bearing_of(ahead[0], scene.pose) >= 0.0 else RIGHT
         # A route that leaves the fan needs a hard turn: towards the route's side if that
         # side's turning circle keeps the distance, else towards the side with more room
-        # (in a pocket the route's side can be the one a turn cannot clear). A route astern
-        # is on neither side: the roomier one.
+        # (in a pocket the route's side can be the one a turn cannot clear).
         left, right = prediction.turning_circle_clearances(scene.pos, scene.pose[2], self.auv.min_turn_radius,
                                                            scene.near)[0]
         room, other = (left, right) if side == LEFT else (right, left)
