@@ -1,5 +1,6 @@
 """The predictive model, the cost (Eq 22-29) and the program (Eq 28, Sec 4.3.2)."""
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -318,3 +319,20 @@ def test_the_program_through_a_turn_lag_has_the_gradients_of_its_flown_rates():
     turn = np.full(10, 0.08)
     flown = p.lag.flown(turn)
     assert flown[0] < 0.0 < flown[1] < flown[2] < 0.08      # still turning the other way over step 0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_clearance_is_the_least_of_the_constraints_distances(seed):
+    # clearance() measures the predicted points without the Jacobian: the same distances,
+    # bit for bit, as the constraint's, with a current and with movers (closer than the posts).
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(-0.08, 0.08, 10)
+    obs = rng.uniform(0, 60, (50, 2))
+    movers = np.concatenate([rng.uniform(0, 60, (2, 10, 2)), np.full((2, 10, 1), 5.0)], axis=2)
+    for drift, mv in ((None, None), (np.array([0.2, -0.3]), None), (None, movers)):
+        p = program.ProgramInput(position=np.array([0.0, 0.0]), psi=0.3, speed=2.0, step_s=3.0,
+                                 goal=np.array([60.0, 20.0]), obstacles=obs, rate_bound=0.08, weights=CostWeights(),
+                                 min_distance=25.0, drift=drift, movers=mv)
+        d, _ = prediction.distance_constraint(r, p.position, p.psi, p.speed, p.step_s, obs, drift, mv)
+        assert program.clearance(r, p) == float(d.min())
+    assert program.clearance(r, dc.replace(p, obstacles=np.zeros((0, 2)), movers=None)) == math.inf

@@ -291,32 +291,35 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
     """((J, dJ/dr), (d, dd/dr)): the cost of :func:`cost_and_gradient` and the distances of
     :func:`distance_constraint` from one rollout and one distance computation.
 
-    The solver's hot path (100-150 calls a hard solve), so it does in one pass what
+    The solver's hot path (100-150 calls a hard solve, on 10 rates and a hundred or so
+    points, where numpy's cost is per call, not per element), so it does in one pass what
     :func:`rollout`, :func:`nearest_distances`, :func:`contract_points` and
-    :func:`row_jacobian` do (the tests check it against them): the x and y parts apart,
-    and the perpendiculars and their cumulative sums once.
+    :func:`row_jacobian` do (the tests check it against them): the x and y parts apart, the
+    perpendiculars and their cumulative sums once, and the ufuncs called directly
+    (``add.accumulate`` for ``cumsum``, broadcasting for ``outer``, a cached mask for
+    ``tril``: the same operations in the same order, so the same bits).
     """
     r = np.asarray(rates, float)
     n = len(r)
     uh = u * h
-    psi_bar = psi0 + h * (np.cumsum(r) - 0.5 * r)
+    psi_bar = psi0 + h * (_accumulate(r) - 0.5 * r)
     cos, sin = np.cos(psi_bar), np.sin(psi_bar)
     held = step_speeds(psi_bar, u, drift)
     if held is None:
-        px = position[0] + uh * np.cumsum(cos)
-        py = position[1] + uh * np.cumsum(sin)
+        px = position[0] + uh * _accumulate(cos)
+        py = position[1] + uh * _accumulate(sin)
     else:
         v, dv = held
-        px = position[0] + h * np.cumsum(v * cos)
-        py = position[1] + h * np.cumsum(v * sin)
+        px = position[0] + h * _accumulate(v * cos)
+        py = position[1] + h * _accumulate(v * sin)
     if drift is not None and held is None:
         carried = drift_offsets(n, h, drift)
         px, py = px + carried[:, 0], py + carried[:, 1]
     if len(obstacles):
-        dx = px[:, None] - obstacles[None, :, 0]
-        dy = py[:, None] - obstacles[None, :, 1]
+        dx = px[:, None] - obstacles[:, 0]
+        dy = py[:, None] - obstacles[:, 1]
         d2 = dx * dx + dy * dy
-        rows, j = np.arange(n), np.argmin(d2, axis=1)
+        rows, j = _rows(n), d2.argmin(axis=1)
         d = np.sqrt(d2[rows, j])
         inv = 1.0 / np.maximum(d, 1e-9)
         nx, ny = dx[rows, j] * inv, dy[rows, j] * inv
@@ -339,14 +342,34 @@ def cost_constraint_and_gradients(rates: np.ndarray, position, psi0: float, u: f
         perp_x, perp_y = -uh * sin, uh * cos
     else:
         perp_x, perp_y = h * (dv * cos - v * sin), h * (dv * sin + v * cos)
-    cx, cy = np.cumsum(perp_x), np.cumsum(perp_y)
-    big_gx, big_gy = np.cumsum(gx[::-1])[::-1], np.cumsum(gy[::-1])[::-1]
-    big_h = np.cumsum((gx * cx + gy * cy)[::-1])[::-1]
+    cx, cy = _accumulate(perp_x), _accumulate(perp_y)
+    big_gx, big_gy = _accumulate(gx[::-1])[::-1], _accumulate(gy[::-1])[::-1]
+    big_h = _accumulate((gx * cx + gy * cy)[::-1])[::-1]
     grad = (h * (big_h - big_gx * cx - big_gy * cy) + 0.5 * h * (perp_x * big_gx + perp_y * big_gy)
             + 2 * w.heading_change ** 2 * h * h * r)
-    jac = h * ((nx * cx + ny * cy)[:, None] - np.outer(nx, cx) - np.outer(ny, cy)) \
-        + 0.5 * h * (np.outer(nx, perp_x) + np.outer(ny, perp_y))
-    return (float(J), grad), (d, np.tril(jac))
+    nx_col, ny_col = nx[:, None], ny[:, None]
+    jac = h * ((nx * cx + ny * cy)[:, None] - nx_col * cx - ny_col * cy) \
+        + 0.5 * h * (nx_col * perp_x + ny_col * perp_y)
+    return (float(J), grad), (d, np.where(_lower_mask(n), jac, 0.0))
+
+
+_accumulate = np.add.accumulate
+"""``np.cumsum`` of a 1-D array without its dispatch (cumsum is this accumulate)."""
+
+
+@functools.lru_cache(maxsize=8)
+def _rows(n: int) -> np.ndarray:
+    rows = np.arange(n)
+    rows.flags.writeable = False
+    return rows
+
+
+@functools.lru_cache(maxsize=8)
+def _lower_mask(n: int) -> np.ndarray:
+    """np.tril's own mask (``np.tri(n, dtype=bool)``), made once per horizon length."""
+    mask = np.tri(n, dtype=bool)
+    mask.flags.writeable = False
+    return mask
 
 
 def batch_rollout(rates: np.ndarray, position, psi0: float, u: float, h: float,
