@@ -39,6 +39,10 @@ class ObstacleMemory(Immutable):
         """A memory with `new_points` (K, 2; NaN rows ignored) seen at time `t` added."""
         new = np.asarray(new_points, float).reshape(-1, 2)
         new = new[np.isfinite(new).all(axis=1)]
+        if not len(new) and (not len(self.times) or float(self.times.min()) >= t - self.horizon_s):
+            # Nothing seen and nothing forgotten: the thinning below would give these points
+            # back in this order (each cell once, by time, ties in cell order), so skip it.
+            return self
         pts = np.concatenate([self.points, new])
         times = np.concatenate([self.times, np.full(len(new), float(t))])
         keep = times >= t - self.horizon_s
