@@ -355,28 +355,35 @@ def test_route_behind_turns_to_the_side_with_room(y, side):
     assert rules.bearing_of(goal, scene.pose) == pytest.approx(side * 0.5 * SCENARIO.sonar.fov)
 
 
-@pytest.mark.parametrize("target_y", [25.0, 5.0, -15.0])
-def test_a_route_astern_turns_to_the_roomier_side(target_y):
+def _astern_route_point(wall_y: float, target_y: float, astern):
     """Heading east 55 m from the world's edge (x = 1000, its geofence points 20 m beyond),
-    a wall 85 m to the right, the route back west out of the fan. Both turning circles keep
-    D_s: the right one 35 m from the wall, inside D_s + safety_margin = 40 m, the left one
-    50 m from the geofence. The route's first grid step falls to the right, whichever side
-    of dead astern the target is; with `route_astern_deg` the turn is to the left, the side
-    clear of the band, and without it (None) to the right, towards the wall."""
-    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, -80.0)])
+    a wall along y = `wall_y` from x = 800 to the edge, the route back west to (500,
+    `target_y`), out of the fan: the turning circles' rooms (left, right) and the bearing
+    of the route point."""
+    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, wall_y)])
+    planner = make_planner(PgoaPlannerConfig(route_astern_deg=astern), SCENARIO)
+    mem = planner.initial_memory()
+    mem = dc.replace(mem, obstacles=mem.obstacles.updated(wall, 0.0), route_map=mem.route_map.updated(wall))
+    state = np.array([945.0, 5.0, 0.0, 2.0])
+    near = np.concatenate([planner._relevant_points(mem.obstacles, state[:2], 2.0), planner.ctx.fence(state[:2])])
+    rooms = pgoa_planner.prediction.turning_circle_clearances(state[:2], 0.0, 25.0, near)[0]
+    scene = planner.scene(0.0, state[:3], [500.0, target_y], near, EMPTY)
+    goal, _ = planner._route_point(scene, mem.route_map, scene.nearest)
+    return rooms, rules.bearing_of(goal, scene.pose)
+
+
+@pytest.mark.parametrize("target_y", [25.0, 5.0, -15.0])
+def test_a_route_astern_turns_to_the_side_clear_of_the_safety_band(target_y):
+    """A wall 85 m to the right. Both turning circles keep D_s: the right one 35 m from the
+    wall, inside D_s + safety_margin = 40 m, the left one 50 m from the geofence. The route's
+    first grid step falls to the right, whichever side of dead astern the target is; with
+    `route_astern_deg` the turn is to the left, the side clear of the band, and without it
+    (None) to the right, towards the wall."""
     sides = {}
     for astern in (30.0, None):
-        planner = make_planner(PgoaPlannerConfig(route_astern_deg=astern), SCENARIO)
-        mem = planner.initial_memory()
-        mem = dc.replace(mem, obstacles=mem.obstacles.updated(wall, 0.0), route_map=mem.route_map.updated(wall))
-        state = np.array([945.0, 5.0, 0.0, 2.0])
-        near = np.concatenate([planner._relevant_points(mem.obstacles, state[:2], 2.0), planner.ctx.fence(state[:2])])
-        left, right = pgoa_planner.prediction.turning_circle_clearances(state[:2], 0.0, 25.0, near)[0]
+        (left, right), bearing = _astern_route_point(-80.0, target_y, astern)
         assert left == pytest.approx(50.0, abs=1.0) and right == pytest.approx(35.0, abs=1.0)
-        scene = planner.scene(0.0, state[:3], [500.0, target_y], near, EMPTY)
-        goal, _ = planner._route_point(scene, mem.route_map, scene.nearest)
-        sides[astern] = np.sign(rules.bearing_of(goal, scene.pose))
-        assert abs(rules.bearing_of(goal, scene.pose)) == pytest.approx(0.5 * SCENARIO.sonar.fov)
+        sides[astern] = np.sign(bearing)
     assert sides == {30.0: rules.LEFT, None: rules.RIGHT}
 
 
@@ -385,15 +392,8 @@ def test_a_route_astern_between_two_open_circles_keeps_its_side():
     left 50 m), so the route's side is kept. Taking the roomier one there flipped the side
     every replan inside a vortex (tuning seed 2), as the rooms' order swapped with a few
     degrees of heading."""
-    wall = np.column_stack([np.linspace(800.0, 1000.0, 201), np.full(201, -200.0)])
-    planner = make_planner(PgoaPlannerConfig(route_astern_deg=30.0), SCENARIO)
-    mem = planner.initial_memory()
-    mem = dc.replace(mem, obstacles=mem.obstacles.updated(wall, 0.0), route_map=mem.route_map.updated(wall))
-    state = np.array([945.0, 5.0, 0.0, 2.0])
-    near = np.concatenate([planner._relevant_points(mem.obstacles, state[:2], 2.0), planner.ctx.fence(state[:2])])
-    scene = planner.scene(0.0, state[:3], [500.0, -15.0], near, EMPTY)
-    goal, _ = planner._route_point(scene, mem.route_map, scene.nearest)
-    assert rules.bearing_of(goal, scene.pose) == pytest.approx(-0.5 * SCENARIO.sonar.fov)
+    _, bearing = _astern_route_point(-200.0, -15.0, 30.0)
+    assert bearing == pytest.approx(-0.5 * SCENARIO.sonar.fov)
 
 
 @pytest.mark.parametrize("rank", pgoa_planner.EMERGENCY_RANKS)

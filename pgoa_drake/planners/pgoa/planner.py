@@ -666,8 +666,10 @@ class PgoaPlanner:
         keeping D_s (or, already closer, its clearance less clearance_relax). If the route
         leaves the fan, the fan's edge at l_s on the side it turns to (as the paper's step 5
         does for an obstacle that fills the fan), or on the other side when the route side's
-        turning circle would not keep the distance and the other's has more room. Returned with
-        the route's passage clearance (:meth:`_passage_clearance`); None if there is no route."""
+        turning circle would not keep the distance and the other's has more room, or when the
+        route heads astern (``route_astern_deg``) and only the other side's circle keeps
+        D_s + safety_margin. Returned with the route's passage clearance
+        (:meth:`_passage_clearance`); None if there is no route."""
         c = self.config
         route = route_map.route(scene.pos, scene.target)
         if route is None:

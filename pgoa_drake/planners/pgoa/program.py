@@ -243,7 +243,7 @@ def clearance(rates: np.ndarray, p: ProgramInput) -> float:
     """Smallest distance from the predicted points at `rates` to an obstacle point."""
     if not p.has_obstacles:
         return np.inf
-    # distance_constraint's distances, without the Jacobian it would build.
-    points = prediction.rollout(p.flown(rates), p.position, p.psi, p.speed, p.step_s, p.drift).points
-    d, _ = prediction.nearest_distances(points, p.obstacles)
-    return float(prediction.with_movers(d, points, p.movers)[0].min())
+    # The constraint's distances, without the Jacobian distance_constraint would build.
+    _, d = prediction.predicted_distances(p.flown(rates), p.position, p.psi, p.speed, p.step_s, p.obstacles,
+                                          p.drift, p.movers)
+    return float(d.min())
